@@ -1,0 +1,33 @@
+# it2rrr: `make test` and `make report` set themselves up in .venv.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: test bench venv clean lint
+
+venv: $(STAMP)
+
+# Rebuilt when pyproject.toml changes; the project is installed editable with its test extra.
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $@
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,bench]'
+	$(PY) -m benchmarks
+
+lint: $(STAMP)
+	$(PY) -m pip install --quiet ruff
+	$(PY) -m ruff check model fuzzy sso reports tests benchmarks
+
+clean:
+	rm -rf build reports/build
+
+# The report pipeline (make report, make export) lives beside the report code.
+-include reports/report.mk

@@ -1,0 +1,1 @@
+"""it2rrr: model package."""
