@@ -1,0 +1,41 @@
+"""Pipeline stages, one module per ``it2rrr`` subcommand.
+
+Each module exposes ``add_parser(subparsers)`` (registers its subcommand and sets
+``func=run``) and ``run(args) -> int``; each writes its outputs atomically.
+"""
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+STAGES = ("simulate", "tune", "figures", "tables", "render", "export")
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and an atomic rename.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; its folder is created when missing.
+    data : bytes
+        The whole content.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
+    """Write ``obj`` as indented JSON, atomically (see :func:`atomic_write_bytes`)."""
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, allow_nan=False) + "\n").encode())
