@@ -1,0 +1,451 @@
+"""The planar 3-RRR robot: named CasADi Functions for kinematics and dynamics, plus numeric helpers.
+
+Every symbolic attribute of :class:`Robot3RRR` is an SX-based ``casadi.Function`` with named inputs
+and outputs. Call it with numpy arrays (``robot.forward_dynamics(p, v, tau)``) or with SX/MX
+symbols, in which case it inlines into the caller's graph. Symbolic Functions never raise on bad
+values: NaN in gives NaN out, and points out of reach give NaN (``acos`` of an argument beyond 1).
+The numeric helpers :meth:`Robot3RRR.ik` and :meth:`Robot3RRR.fk` check their input and raise
+:class:`WorkspaceError` or ``ValueError`` with the reason.
+
+Functions are built lazily on first access and cached on the instance.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from model.dynamics import (
+    JointSpaceDynamics,
+    constrained_dynamics_expr,
+    generalised_force_expr,
+    solve_2x2,
+)
+from model.kinematics import (
+    forward_kinematics_expr,
+    inverse_kinematics_expr,
+    loop_closure_expr,
+    singularity_margin_expr,
+)
+from model.parameters import ALL_BRANCHES, RobotParameters
+
+
+class WorkspaceError(ValueError):
+    """A requested end-effector position is out of reach or too close to a singularity."""
+
+
+class _ReducedSymbols:
+    """Reduced-model expressions in (p, v, a, tau) shared by the Functions of one robot."""
+
+    def __init__(self, params: RobotParameters, joint: JointSpaceDynamics) -> None:
+        self.p = ca.SX.sym("p", 2)
+        self.v = ca.SX.sym("v", 2)
+        self.a = ca.SX.sym("a", 2)
+        self.tau = ca.SX.sym("tau", 3)
+        theta_a, theta_b = inverse_kinematics_expr(self.p, params, params.branch)
+        self.theta_a = theta_a
+        self.theta_b = theta_b
+        self.q = ca.vertcat(theta_a, theta_b)
+        # W = dq/dp from the position IK itself, so velocity and acceleration levels cannot
+        # disagree with it.
+        self.w = ca.jacobian(self.q, self.p)
+        self.jacobian_active = self.w[0:3, :]
+        self.jacobian_passive = self.w[3:6, :]
+        self.qdot = self.w @ self.v
+        # d/dt(W) v with v held fixed: the velocity-product part of qddot = W a + Wdot v.
+        self.w_dot_v = ca.jtimes(self.qdot, self.p, self.v)
+        self.w_dot = ca.reshape(ca.jtimes(ca.vec(self.w), self.p, self.v), 6, 2)
+        self.qddot = self.w @ self.a + self.w_dot_v
+
+        mass_q = joint.mass_matrix(self.q)
+        self.mass = self.w.T @ mass_q @ self.w
+        # W^T (M_q Wdot v + h): the reduced Coriolis/centrifugal force C(p, v) v, in N.
+        self.bias = self.w.T @ (mass_q @ self.w_dot_v + joint.bias(self.q, self.qdot))
+        self.coriolis = (
+            self.w.T @ mass_q @ self.w_dot
+            + self.w.T @ joint.coriolis_matrix(self.q, self.qdot) @ self.w
+        )
+        self.kinetic_energy = joint.kinetic_energy(self.q, self.qdot)
+
+        theta_a_dot = self.qdot[0:3]
+        active_force = generalised_force_expr(self.tau, theta_a_dot, params)[0:3]
+        self.acceleration = solve_2x2(self.mass, self.jacobian_active.T @ active_force - self.bias)
+
+
+class Robot3RRR:
+    """Planar 3-RRR parallel robot, redundantly actuated (3 motors, 2 degrees of freedom).
+
+    Parameters
+    ----------
+    params : RobotParameters, optional
+        Parameter set; defaults to ``RobotParameters()`` (the issue's assumptions).
+    **overrides
+        Field overrides applied on top of ``params`` (for example ``end_effector_mass=0.2``).
+
+    Attributes
+    ----------
+    params : RobotParameters
+        The validated parameters (frozen).
+    branches : tuple of tuple of int
+        The 8 elbow branches, each three signs in {+1, -1}.
+
+    Notes
+    -----
+    Shapes and units of the symbolic Functions (inputs -> outputs):
+
+    ========================  ==================================================================
+    forward_kinematics        theta_a (3, rad) -> p (2, m)
+    inverse_kinematics        p (2, m) -> theta_a (3, rad), theta_b (3, rad) on ``params.branch``
+    jacobians                 p -> J_a (3x2, rad/m), J_b (3x2, rad/m)
+    joint_velocities          p, v (2, m/s) -> theta_a_dot, theta_b_dot (3, rad/s)
+    joint_accelerations       p, v, a (2, m/s^2) -> theta_a_ddot, theta_b_ddot (3, rad/s^2)
+    singularity_margin        p -> sin_margin (1), cond_Ja (1)
+    mass_matrix               p -> M (2x2, kg)
+    coriolis_matrix           p, v -> C (2x2, kg/s)
+    kinetic_energy            p, v -> T (1, J)
+    forward_dynamics          p, v, tau (3, N m) -> a (2, m/s^2)
+    state_derivative          x = [p; v] (4), tau (3) -> xdot = [v; a] (4)
+    inverse_dynamics          p, v, a, preload (1, N m) -> tau (3, N m)
+    constrained_dynamics      q (6, rad), qdot (6, rad/s), tau (3) -> qddot (6), lambda (4, N)
+    loop_closure              q (6) -> Phi (4, m)
+    ========================  ==================================================================
+    """
+
+    branches: tuple[tuple[int, int, int], ...] = ALL_BRANCHES
+
+    def __init__(self, params: RobotParameters | None = None, **overrides: object) -> None:
+        if params is None:
+            params = RobotParameters(**overrides)  # type: ignore[arg-type]
+        elif not isinstance(params, RobotParameters):
+            raise TypeError(f"params must be a RobotParameters, got {type(params).__name__}")
+        elif overrides:
+            params = params.replace(**overrides)
+        self.params: RobotParameters = params
+
+    def __repr__(self) -> str:
+        return f"Robot3RRR({self.params!r})"
+
+    # ------------------------------------------------------------------ shared expressions
+    @cached_property
+    def joint_space(self) -> JointSpaceDynamics:
+        """Joint-space Lagrangian terms (mass matrix, bias, constraints) of the open chains."""
+        return JointSpaceDynamics(self.params)
+
+    @cached_property
+    def _reduced(self) -> _ReducedSymbols:
+        return _ReducedSymbols(self.params, self.joint_space)
+
+    # ------------------------------------------------------------------ kinematics
+    @cached_property
+    def forward_kinematics(self) -> ca.Function:
+        """``theta_a (3, rad) -> p (2, m)``: closed-form FK (paper eqs. 13-15)."""
+        theta_a = ca.SX.sym("theta_a", 3)
+        return ca.Function(
+            "forward_kinematics",
+            [theta_a],
+            [forward_kinematics_expr(theta_a, self.params)],
+            ["theta_a"],
+            ["p"],
+        )
+
+    @cached_property
+    def inverse_kinematics(self) -> ca.Function:
+        """``p (2, m) -> theta_a (3, rad), theta_b (3, rad)`` on the robot's branch."""
+        return self.inverse_kinematics_on(self.params.branch)
+
+    def inverse_kinematics_on(self, branch: tuple[int, int, int]) -> ca.Function:
+        """Inverse kinematics on any of the 8 elbow branches.
+
+        Parameters
+        ----------
+        branch : tuple of three ints in {+1, -1}
+            Elbow sign per chain.
+
+        Returns
+        -------
+        casadi.Function
+            ``p (2, m) -> theta_a (3, rad), theta_b (3, rad)``; NaN where out of reach.
+        """
+        branch = RobotParameters(branch=branch).branch  # same validation and messages
+        cache = self.__dict__.setdefault("_ik_cache", {})
+        if branch not in cache:
+            p = ca.SX.sym("p", 2)
+            theta_a, theta_b = inverse_kinematics_expr(p, self.params, branch)
+            suffix = "".join("p" if sign > 0 else "m" for sign in branch)
+            cache[branch] = ca.Function(
+                f"inverse_kinematics_{suffix}",
+                [p],
+                [theta_a, theta_b],
+                ["p"],
+                ["theta_a", "theta_b"],
+            )
+        return cache[branch]
+
+    @cached_property
+    def jacobians(self) -> ca.Function:
+        """``p -> J_a (3x2), J_b (3x2)`` in rad/m with theta_dot = J p_dot."""
+        r = self._reduced
+        return ca.Function(
+            "jacobians", [r.p], [r.jacobian_active, r.jacobian_passive], ["p"], ["J_a", "J_b"]
+        )
+
+    @cached_property
+    def joint_velocities(self) -> ca.Function:
+        """``(p (2, m), v (2, m/s)) -> theta_a_dot, theta_b_dot`` (3 each, rad/s)."""
+        r = self._reduced
+        return ca.Function(
+            "joint_velocities",
+            [r.p, r.v],
+            [r.qdot[0:3], r.qdot[3:6]],
+            ["p", "v"],
+            ["theta_a_dot", "theta_b_dot"],
+        )
+
+    @cached_property
+    def joint_accelerations(self) -> ca.Function:
+        """``(p, v, a (2, m/s^2)) -> theta_a_ddot, theta_b_ddot`` (3 each, rad/s^2)."""
+        r = self._reduced
+        return ca.Function(
+            "joint_accelerations",
+            [r.p, r.v, r.a],
+            [r.qddot[0:3], r.qddot[3:6]],
+            ["p", "v", "a"],
+            ["theta_a_ddot", "theta_b_ddot"],
+        )
+
+    @cached_property
+    def singularity_margin(self) -> ca.Function:
+        """``p -> sin_margin, cond_Ja``: min_i |sin(theta_b_i - theta_a_i)| and cond(J_a)."""
+        r = self._reduced
+        sin_margin, cond_ja = singularity_margin_expr(r.theta_a, r.theta_b, r.jacobian_active)
+        return ca.Function(
+            "singularity_margin", [r.p], [sin_margin, cond_ja], ["p"], ["sin_margin", "cond_Ja"]
+        )
+
+    @cached_property
+    def loop_closure(self) -> ca.Function:
+        """``q (6, rad) -> Phi (4, m)``: ``[C_1 - C_2; C_1 - C_3]``, zero on a closed robot."""
+        q = ca.SX.sym("q", 6)
+        return ca.Function("loop_closure", [q], [loop_closure_expr(q, self.params)], ["q"], ["Phi"])
+
+    # ------------------------------------------------------------------ reduced dynamics
+    @cached_property
+    def mass_matrix(self) -> ca.Function:
+        """``p -> M (2x2, kg)``: task-space mass matrix W^T M_q W (symmetric positive definite)."""
+        r = self._reduced
+        return ca.Function("mass_matrix", [r.p], [r.mass], ["p"], ["M"])
+
+    @cached_property
+    def coriolis_matrix(self) -> ca.Function:
+        """``(p, v) -> C (2x2, kg/s)`` with dM/dt - 2C skew-symmetric (Christoffel form)."""
+        r = self._reduced
+        return ca.Function("coriolis_matrix", [r.p, r.v], [r.coriolis], ["p", "v"], ["C"])
+
+    @cached_property
+    def kinetic_energy(self) -> ca.Function:
+        """``(p, v) -> T (J)``: kinetic energy of the closed robot."""
+        r = self._reduced
+        return ca.Function("kinetic_energy", [r.p, r.v], [r.kinetic_energy], ["p", "v"], ["T"])
+
+    @cached_property
+    def forward_dynamics(self) -> ca.Function:
+        """``(p (2, m), v (2, m/s), tau (3, N m)) -> a (2, m/s^2)`` from the reduced form (b).
+
+        Solves ``M(p) a + C(p, v) v = J_a^T (tau - f theta_a_dot)`` by Cramer's rule.
+        """
+        r = self._reduced
+        return ca.Function(
+            "forward_dynamics", [r.p, r.v, r.tau], [r.acceleration], ["p", "v", "tau"], ["a"]
+        )
+
+    @cached_property
+    def state_derivative(self) -> ca.Function:
+        """``(x = [p; v] (4), tau (3, N m)) -> xdot = [v; a] (4)``, the ODE to integrate."""
+        x = ca.SX.sym("x", 4)
+        tau = ca.SX.sym("tau", 3)
+        acceleration = self.forward_dynamics(x[0:2], x[2:4], tau)
+        return ca.Function(
+            "state_derivative",
+            [x, tau],
+            [ca.vertcat(x[2:4], acceleration)],
+            ["x", "tau"],
+            ["xdot"],
+        )
+
+    @cached_property
+    def inverse_dynamics(self) -> ca.Function:
+        """``(p, v, a, preload (N m)) -> tau (3, N m)``: minimum-norm torques plus preload.
+
+        The minimum-norm solution of ``J_a^T tau = M a + C v + J_a^T f theta_a_dot`` is
+        ``J_a (J_a^T J_a)^{-1} (M a + C v) + f theta_a_dot`` (friction torques already lie in the
+        range of J_a because ``theta_a_dot = J_a v``). ``preload`` multiplies the unit vector
+        ``n = (j_x x j_y) / |j_x x j_y|`` spanning the null space of ``J_a^T``, where j_x, j_y are
+        the columns of J_a (cross product in R^3). This sign convention is continuous over every
+        singularity-free region; for the default robot at the workspace centre (0.135, 0.30)
+        ``n`` is (1, 1, 1) / sqrt(3) to within 1e-6, so a positive preload adds equal positive
+        (counter-clockwise) torques to all three motors. Preload changes no acceleration: it
+        only loads the closed loops internally.
+        """
+        r = self._reduced
+        preload = ca.SX.sym("preload")
+        jacobian_active = r.jacobian_active
+        task_force = r.mass @ r.a + r.bias
+        gram = jacobian_active.T @ jacobian_active
+        friction_torque = self.params.active_joint_friction * r.qdot[0:3]
+        null_direction = ca.cross(jacobian_active[:, 0], jacobian_active[:, 1])
+        null_direction = null_direction / ca.norm_2(null_direction)
+        tau = (
+            jacobian_active @ solve_2x2(gram, task_force)
+            + friction_torque
+            + preload * null_direction
+        )
+        return ca.Function(
+            "inverse_dynamics",
+            [r.p, r.v, r.a, preload],
+            [tau],
+            ["p", "v", "a", "preload"],
+            ["tau"],
+        )
+
+    # ------------------------------------------------------------------ constrained form (a)
+    @cached_property
+    def constrained_dynamics(self) -> ca.Function:
+        """``(q (6), qdot (6), tau (3)) -> qddot (6, rad/s^2), lambda (4, N)``: KKT form (a).
+
+        See :func:`model.dynamics.constrained_dynamics_expr` for the sign of lambda.
+        """
+        q = ca.SX.sym("q", 6)
+        qdot = ca.SX.sym("qdot", 6)
+        tau = ca.SX.sym("tau", 3)
+        qddot, multipliers = constrained_dynamics_expr(q, qdot, tau, self.joint_space, self.params)
+        return ca.Function(
+            "constrained_dynamics",
+            [q, qdot, tau],
+            [qddot, multipliers],
+            ["q", "qdot", "tau"],
+            ["qddot", "lambda"],
+        )
+
+    # ------------------------------------------------------------------ numeric helpers
+    def ik(
+        self,
+        p: np.ndarray,
+        *,
+        branch: tuple[int, int, int] | None = None,
+        singularity_tolerance: float = 1e-3,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Solve the inverse kinematics numerically, with workspace checks.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,) or (n, 2)
+            End-effector position(s) in m.
+        branch : tuple of three ints, optional
+            Elbow branch; defaults to ``params.branch``.
+        singularity_tolerance : float
+            Refuse configurations with ``|sin(theta_b_i - theta_a_i)|`` below this value.
+
+        Returns
+        -------
+        theta_a, theta_b : numpy.ndarray, shape (3,) or (n, 3)
+            Joint angles in rad (phi in (-pi, pi], not wrapped further).
+
+        Raises
+        ------
+        ValueError
+            Wrong shape or non-finite input.
+        WorkspaceError
+            A chain cannot reach the point, or is within ``singularity_tolerance`` of a
+            singularity; the message names the chain and the margin.
+        """
+        points = _as_points(p, 2, "p (end-effector position, m)")
+        function = self.inverse_kinematics if branch is None else self.inverse_kinematics_on(branch)
+        length_a = self.params.active_link_length
+        length_b = self.params.passive_link_length
+        base = self.params.base_array
+        for row, point in enumerate(points):
+            distances = np.linalg.norm(point - base, axis=1)
+            for chain, distance in enumerate(distances):
+                where = f"p={tuple(point)}" + (f" (row {row})" if points.shape[0] > 1 else "")
+                if distance > length_a + length_b:
+                    raise WorkspaceError(
+                        f"{where} is out of reach of chain {chain + 1}: |p - A{chain + 1}| = "
+                        f"{distance:.6g} m exceeds L_a + L_b = {length_a + length_b:.6g} m by "
+                        f"{distance - (length_a + length_b):.3g} m"
+                    )
+                if distance < abs(length_a - length_b):
+                    raise WorkspaceError(
+                        f"{where} is out of reach of chain {chain + 1}: |p - A{chain + 1}| = "
+                        f"{distance:.6g} m is below |L_a - L_b| = {abs(length_a - length_b):.6g} m"
+                    )
+        theta_a_all = np.empty((points.shape[0], 3))
+        theta_b_all = np.empty((points.shape[0], 3))
+        for row, point in enumerate(points):
+            theta_a, theta_b = function(point)
+            theta_a = np.asarray(theta_a).ravel()
+            theta_b = np.asarray(theta_b).ravel()
+            margins = np.abs(np.sin(theta_b - theta_a))
+            if not np.all(np.isfinite(margins)):
+                chain = int(np.argmax(~np.isfinite(margins)))
+                raise WorkspaceError(
+                    f"p={tuple(point)} is singular for chain {chain + 1} (it sits on A{chain + 1})"
+                )
+            chain = int(np.argmin(margins))
+            if margins[chain] < singularity_tolerance:
+                raise WorkspaceError(
+                    f"p={tuple(point)} is too close to a singularity of chain {chain + 1}: "
+                    f"|sin(theta_b - theta_a)| = {margins[chain]:.3g} < tolerance "
+                    f"{singularity_tolerance:.3g}"
+                )
+            theta_a_all[row] = theta_a
+            theta_b_all[row] = theta_b
+        if np.ndim(p) == 1:
+            return theta_a_all[0], theta_b_all[0]
+        return theta_a_all, theta_b_all
+
+    def fk(self, theta_a: np.ndarray) -> np.ndarray:
+        """Solve the forward kinematics numerically (paper eqs. 13-15), with checks.
+
+        Parameters
+        ----------
+        theta_a : array_like, shape (3,) or (n, 3)
+            Active joint angles in rad.
+
+        Returns
+        -------
+        numpy.ndarray, shape (2,) or (n, 2)
+            End-effector position(s) in m. For inconsistent angles this is the circumcentre of
+            the passive joints B_i; check ``loop_closure`` when that matters.
+
+        Raises
+        ------
+        ValueError
+            Wrong shape, non-finite input, or collinear passive joints (no unique solution).
+        """
+        angles = _as_points(theta_a, 3, "theta_a (active joint angles, rad)")
+        result = np.asarray(self.forward_kinematics.map(angles.shape[0])(angles.T)).T
+        if not np.all(np.isfinite(result)):
+            raise ValueError(
+                "forward kinematics has no unique solution: the passive joints B_i are "
+                f"collinear for theta_a={angles[~np.all(np.isfinite(result), axis=1)][0]}"
+            )
+        return result[0] if np.ndim(theta_a) == 1 else result
+
+
+def _as_points(value: np.ndarray, width: int, what: str) -> np.ndarray:
+    """Validate a (width,) or (n, width) finite float array and return it as (n, width)."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be numeric with shape ({width},) or (n, {width})") from None
+    if array.ndim == 1 and array.shape == (width,):
+        array = array[None, :]
+    elif array.ndim != 2 or array.shape[1] != width or array.shape[0] == 0:
+        raise ValueError(
+            f"{what} must have shape ({width},) or (n, {width}), got shape {array.shape}"
+        )
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return array
