@@ -1,0 +1,271 @@
+"""The operators of Social Spider Optimization, as pure numpy functions.
+
+Every function here is deterministic given its arguments: the random numbers
+are drawn by the caller (:mod:`sso._minimize`) in a fixed order and passed in,
+so that the same generator state always gives the same search.
+
+Notation follows Cuevas et al. (2013): ``N`` spiders, the first ``n_f`` of
+which are females and the rest males; ``w`` are the weights (1 for the best
+spider of the current population, 0 for the worst).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
+
+
+def female_count(n_spiders: int, u: float) -> int:
+    """Count the females, eq. (43): ``floor((0.9 - 0.25 u) N)``.
+
+    Parameters
+    ----------
+    n_spiders : int
+        Population size ``N`` (at least 2).
+    u : float
+        Uniform random number in [0, 1), drawn once per run.
+
+    Returns
+    -------
+    int
+        ``N_f``; the males are ``N_m = N - N_f`` (eq. 44).  For ``N >= 2``
+        there is always at least one female and one male.
+    """
+    return int(math.floor((0.9 - 0.25 * u) * n_spiders))
+
+
+def weights(costs: FloatArray) -> FloatArray:
+    """Weights of the spiders for minimisation, eqs. (45)-(47).
+
+    ``w_i = (worst - J_i) / (worst - best)`` with ``best = min J`` and
+    ``worst = max J`` over the finite costs of the current population (the
+    paper writes the formula for maximisation; this is the same ranking for
+    minimisation), so ``w`` lies in [0, 1], the best spider weighs 1 and the
+    worst 0.
+
+    Parameters
+    ----------
+    costs : ndarray, shape (N,)
+        Costs of the current population; a failed evaluation is ``+inf``.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The weights.  A failed spider (non-finite cost) counts as the worst
+        and weighs 0.  When every finite cost is equal (``best == worst``),
+        the finite spiders all weigh 1; when no cost is finite, every spider
+        weighs 1 (no information, so no preference).
+    """
+    finite = np.isfinite(costs)
+    all_finite = bool(finite.all())
+    if all_finite:
+        jf = costs
+    elif not finite.any():
+        return np.ones(costs.shape)
+    else:
+        jf = np.where(finite, costs, costs[finite].max())
+    best = float(jf.min())
+    worst = float(jf.max())
+    if worst == best:
+        return finite.astype(np.float64)
+    span = worst - best
+    if math.isfinite(span):
+        w = (worst - jf) / span
+    else:  # the difference of two huge costs overflows: halve both first
+        w = (0.5 * worst - 0.5 * jf) / (0.5 * worst - 0.5 * best)
+    np.clip(w, 0.0, 1.0, out=w)
+    if not all_finite:
+        w[~finite] = 0.0
+    return w
+
+
+def squared_distances(u: FloatArray) -> FloatArray:
+    """Squared Euclidean distances between all pairs of rows of ``u``.
+
+    Parameters
+    ----------
+    u : ndarray, shape (N, d)
+        Positions (normalised to the unit cube, or raw).
+
+    Returns
+    -------
+    ndarray, shape (N, N)
+        ``D2[i, j] = ||u_i - u_j||^2``, computed exactly from the
+        differences (no Gram-matrix cancellation), symmetric, zero diagonal.
+    """
+    diff = u[:, None, :] - u[None, :, :]
+    return np.einsum("ijk,ijk->ij", diff, diff)
+
+
+def move(
+    x: FloatArray,
+    u: FloatArray,
+    w: FloatArray,
+    n_f: int,
+    pf: float,
+    draws: FloatArray,
+    noise: FloatArray,
+) -> FloatArray:
+    """Apply the female and male cooperative operators, eqs. (50)-(52).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N, d)
+        Positions in the original coordinates; the moves are made here.
+    u : ndarray, shape (N, d)
+        The same positions in the coordinates in which distances are
+        measured (the unit cube by default); only used for vibrations and
+        nearest-neighbour searches.
+    w : ndarray, shape (N,)
+        Weights of the current population.
+    n_f : int
+        Number of females (rows ``0 .. n_f - 1``); the rest are males.
+    pf : float
+        Probability of the attraction move of a female.
+    draws : ndarray, shape (N, 4)
+        Uniform numbers in [0, 1): column 0 is ``r_m`` (attraction when
+        ``r_m < pf``), columns 1-3 are ``alpha``, ``beta``, ``delta``, one
+        scalar per spider (males use ``alpha`` and ``delta`` only).
+    noise : ndarray, shape (N, d)
+        Uniform numbers in [0, 1): ``rand`` of the noise term
+        ``delta (rand - 1/2)``, drawn per coordinate.
+
+    Returns
+    -------
+    ndarray, shape (N, d)
+        The moved positions, not yet brought back into the bounds.
+
+    Notes
+    -----
+    Females: ``f + s (alpha Vibc (s_c - f) + beta Vibb (s_b - f))
+    + delta (rand - 1/2)`` with ``s = +1`` (attraction, probability ``pf``)
+    or ``s = -1`` (repulsion, as in the original article; the seed paper's
+    eq. 51 prints ``+`` on the first term).  ``s_c`` is the nearest spider
+    (either sex) with a strictly larger weight; the best spider has none and
+    its ``Vibc`` term is absent.  ``s_b`` is the best spider of the current
+    population.  Dominant males (weight strictly above the male median)
+    move towards the nearest female with noise; the others move towards the
+    weighted mean of the males, without noise (the plain mean when all male
+    weights are 0).
+    """
+    n = x.shape[0]
+    d2 = squared_distances(u)
+    ef = np.exp(-d2)  # exp(-d_ij^2)
+    alpha = draws[:, 1]
+    beta = draws[:, 2]
+    delta = draws[:, 3]
+    out = np.empty_like(x)
+
+    # Females.
+    xf = x[:n_f]
+    heavier = w[None, :] > w[:n_f, None]  # (n_f, N): spider j weighs more than female i
+    has_c = heavier.any(axis=1)
+    c = np.where(heavier, d2[:n_f], np.inf).argmin(axis=1)
+    rows = np.arange(n_f)
+    vibc = np.where(has_c, w[c] * ef[rows, c], 0.0)
+    b = int(np.argmax(w))
+    vibb = w[b] * ef[:n_f, b]
+    sign = np.where(draws[:n_f, 0] < pf, 1.0, -1.0)
+    social = (alpha[:n_f] * vibc)[:, None] * (x[c] - xf) + (beta[:n_f] * vibb)[:, None] * (
+        x[b] - xf
+    )
+    out[:n_f] = xf + sign[:, None] * social + delta[:n_f, None] * (noise[:n_f] - 0.5)
+
+    # Males.
+    xm = x[n_f:]
+    wm = w[n_f:]
+    dominant = wm > np.median(wm)
+    nearest_f = d2[n_f:, :n_f].argmin(axis=1)
+    mrows = np.arange(n - n_f)
+    vibf = w[nearest_f] * ef[n_f + mrows, nearest_f]
+    am = alpha[n_f:, None]
+    dom_move = xm + am * vibf[:, None] * (x[nearest_f] - xm) + delta[n_f:, None] * (
+        noise[n_f:] - 0.5
+    )
+    wsum = wm.sum()
+    mean = (wm @ xm) / wsum if wsum > 0.0 else xm.mean(axis=0)
+    nd_move = xm + am * (mean[None, :] - xm)
+    out[n_f:] = np.where(dominant[:, None], dom_move, nd_move)
+    return out
+
+
+def dominant_males(w: FloatArray, n_f: int) -> IntArray:
+    """Find the dominant males (indices into the population).
+
+    Parameters
+    ----------
+    w : ndarray, shape (N,)
+        Weights.
+    n_f : int
+        Number of females.
+
+    Returns
+    -------
+    ndarray of int
+        Indices ``i >= n_f`` with ``w_i`` strictly above the median male
+        weight, in increasing order.
+    """
+    wm = w[n_f:]
+    return np.flatnonzero(wm > np.median(wm)) + n_f
+
+
+def mating_sets(u: FloatArray, n_f: int, males: IntArray, radius: float) -> list[IntArray]:
+    """Females within the mating radius of each dominant male.
+
+    Parameters
+    ----------
+    u : ndarray, shape (N, d)
+        Positions in distance coordinates.
+    n_f : int
+        Number of females.
+    males : ndarray of int
+        Dominant males.
+    radius : float
+        Mating radius (eq. 53) in the same coordinates as ``u``.
+
+    Returns
+    -------
+    list of ndarray of int
+        For each male, the indices of the females ``f`` with
+        ``||u_f - u_m|| <= radius``.
+    """
+    if males.size == 0:
+        return []
+    diff = u[males][:, None, :] - u[None, :n_f, :]
+    d2 = np.einsum("ijk,ijk->ij", diff, diff)
+    near = d2 <= radius * radius
+    return [np.flatnonzero(row) for row in near]
+
+
+def brood(x: FloatArray, w: FloatArray, members: IntArray, r: FloatArray) -> FloatArray:
+    """One brood by roulette over the weights of the mating set, eq. (54).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N, d)
+        Positions.
+    w : ndarray, shape (N,)
+        Weights.
+    members : ndarray of int
+        The mating set ``T^g`` (the females and the male).  Their weights
+        sum to a positive number because a dominant male weighs more than
+        the male median, hence more than 0.
+    r : ndarray, shape (d,)
+        Uniform numbers in [0, 1), one per coordinate.
+
+    Returns
+    -------
+    ndarray, shape (d,)
+        The brood: coordinate ``j`` is copied from member ``k`` chosen with
+        probability ``w_k / sum(w)``, independently for each coordinate.
+    """
+    cum = np.cumsum(w[members])
+    pick = np.searchsorted(cum, r * cum[-1], side="right")
+    np.minimum(pick, members.size - 1, out=pick)
+    return x[members[pick], np.arange(x.shape[1])]
