@@ -1,0 +1,74 @@
+"""Tracking metrics of a closed-loop rollout, as the paper defines them, plus effort and chattering.
+
+Every metric is returned as ``(value, unit)`` in SI units. RMSE follows the paper's
+formulas: per axis ``sqrt(mean(e_x^2))``, combined ``sqrt(mean(e_x^2 + e_y^2))``, and the
+same per joint and combined over the three active joints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["tracking_metrics", "METRIC_UNITS"]
+
+METRIC_UNITS: dict[str, str] = {
+    "rmse_x": "m",
+    "rmse_y": "m",
+    "rmse_cartesian": "m",
+    **{f"rmse_theta_{i}": "rad" for i in (1, 2, 3)},
+    "rmse_joint": "rad",
+    **{f"tau_rms_{i}": "N m" for i in (1, 2, 3)},
+    **{f"tau_peak_{i}": "N m" for i in (1, 2, 3)},
+    **{f"effort_{i}": "N^2 m^2 s" for i in (1, 2, 3)},
+    **{f"chattering_{i}": "N m" for i in (1, 2, 3)},
+    "ise": "m^2 s",
+    "iae": "m s",
+    "itae": "m s^2",
+}
+
+
+def _rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
+def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, str]]:
+    """Compute every metric of :data:`METRIC_UNITS` from one rollout's time series.
+
+    Parameters
+    ----------
+    result : model.simulation.SimulationResult
+        Uses ``t``, ``p``, ``p_desired``, ``theta_a``, ``theta_a_desired`` and ``tau``.
+    control_period : float
+        Sampling period, s (the integrals are sums times this period).
+
+    Returns
+    -------
+    dict
+        ``name -> (value, unit)``. ``chattering_i`` is the RMS of the change of torque
+        ``i`` from one control period to the next: a loop chattering at the sampling rate
+        shows up here even when its position error is tiny.
+    """
+    h = float(control_period)
+    e_p = result.p_desired - result.p
+    e_theta = np.angle(np.exp(1j * (result.theta_a_desired - result.theta_a)))
+    norm_e = np.linalg.norm(e_p, axis=1)
+    tau = result.tau
+    values: dict[str, float] = {
+        "rmse_x": _rms(e_p[:, 0]),
+        "rmse_y": _rms(e_p[:, 1]),
+        "rmse_cartesian": np.sqrt(np.mean(np.sum(e_p**2, axis=1))),
+        "rmse_joint": np.sqrt(np.mean(np.sum(e_theta**2, axis=1))),
+        "ise": np.sum(norm_e**2) * h,
+        "iae": np.sum(norm_e) * h,
+        "itae": np.sum(result.t * norm_e) * h,
+    }
+    rms_theta, rms_tau = _rms(e_theta), _rms(tau)
+    peak, effort = np.max(np.abs(tau), axis=0), np.sum(tau**2, axis=0) * h
+    chatter = _rms(np.diff(tau, axis=0)) if tau.shape[0] > 1 else np.zeros(3)
+    for i in range(3):
+        values[f"rmse_theta_{i + 1}"] = rms_theta[i]
+        values[f"tau_rms_{i + 1}"] = rms_tau[i]
+        values[f"tau_peak_{i + 1}"] = peak[i]
+        values[f"effort_{i + 1}"] = effort[i]
+        values[f"chattering_{i + 1}"] = chatter[i]
+    return {name: (float(values[name]), unit) for name, unit in METRIC_UNITS.items()}

@@ -1,0 +1,391 @@
+"""Closed-loop simulation of the robot under any sampled joint-space control law.
+
+The whole rollout (desired joint trajectory, inverse kinematics, control law with a
+zero-order hold, RK4 integration of the reduced dynamics, disturbance, failure detection)
+is one CasADi Function: a single control period is built on SX, repeated with
+``mapaccum`` over the steps, generated to C and compiled (:mod:`model.codegen`).
+
+The control law is any ``casadi.Function`` with inputs ``(e, de, gains)`` and output
+``tau``: ``e = theta_desired - theta_measured`` (3,), rad, wrapped to (-pi, pi];
+``de`` its rate (3,), rad/s; ``gains`` (n_gains,); ``tau`` (3,), N m on the active joints.
+This module knows nothing of fuzzy logic: a PD, a computed-torque or a fuzzy law plugs in
+the same way.
+
+A rollout that leaves the workspace, comes within ``min_singularity_margin`` of a
+singularity or diverges is frozen at its last valid state from then on and flagged
+infeasible: failure is an outcome, not an exception, so one bad member never spoils a batch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from model.codegen import compile_function
+from model.integrator import rk4_step
+from model.metrics import tracking_metrics
+from model.trajectory import WaypointTrajectory
+
+__all__ = ["LoopSettings", "SimulationResult", "ClosedLoopSimulator", "build_step"]
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Settings of the sampled closed loop.
+
+    Parameters
+    ----------
+    control_period : float
+        Sampling period of the controller, s; the paper's 0.5 ms.
+    substeps : int
+        RK4 substeps per control period. One is enough: doubling it changes every
+        metric of the paper's scenarios by less than 1e-6 relative (see the substep study
+        in ``tests/test_simulation.py`` and the README).
+    min_singularity_margin : float
+        Smallest admissible ``min_i |sin(theta_b_i - theta_a_i)|`` (a chain stretched
+        or folded flat); below it the rollout stops as infeasible. 0.05 is about 2.9 deg.
+    max_speed : float
+        End-effector speed, m/s, above which the rollout is declared diverged (the paper's
+        robot moves at 0.3 m/s at most).
+    """
+
+    control_period: float = 5e-4
+    substeps: int = 1
+    min_singularity_margin: float = 0.05
+    max_speed: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.control_period) and self.control_period > 0):
+            raise ValueError(f"control_period must be > 0 s, got {self.control_period!r}")
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {self.substeps!r}")
+        if not (0.0 <= self.min_singularity_margin < 1.0):
+            raise ValueError(
+                f"min_singularity_margin must lie in [0, 1), got {self.min_singularity_margin!r}"
+            )
+        if not (self.max_speed > 0):
+            raise ValueError(f"max_speed must be > 0 m/s, got {self.max_speed!r}")
+
+
+def _wrap(angle: ca.SX) -> ca.SX:
+    return ca.atan2(ca.sin(angle), ca.cos(angle))
+
+
+def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Function:
+    """One control period of the closed loop, as an SX Function.
+
+    Parameters
+    ----------
+    robot : model.Robot3RRR
+        Supplies ``inverse_kinematics``, ``jacobians``, ``singularity_margin`` and
+        ``state_derivative``.
+    control_law : casadi.Function
+        ``(e, de, gains) -> tau``, see the module docstring.
+    settings : LoopSettings
+        Sampling period, substeps and failure thresholds.
+
+    Returns
+    -------
+    casadi.Function
+        ``step(x, theta_d, dtheta_d, d, gains) -> (x_next, p, theta_a, tau, alive)`` with
+        ``x = [p; v; alive]`` (5,): position (m), velocity (m/s) and a 0/1 flag; the other
+        outputs describe the state at the start of the period.
+    """
+    _check_law(control_law)
+    n_gains = control_law.size1_in(2)
+    x = ca.SX.sym("x", 5)
+    theta_d = ca.SX.sym("theta_d", 3)
+    dtheta_d = ca.SX.sym("dtheta_d", 3)
+    d = ca.SX.sym("d", 3)
+    gains = ca.SX.sym("gains", n_gains)
+    p, v, alive = x[0:2], x[2:4], x[4]
+    theta_a, _ = robot.inverse_kinematics(p)
+    j_a, _ = robot.jacobians(p)
+    e = _wrap(theta_d - theta_a)
+    de = dtheta_d - j_a @ v
+    tau = control_law(e, de, gains)
+    integrate = rk4_step(robot.state_derivative, settings.substeps)
+    x_new = integrate(x[0:4], tau + d, settings.control_period)
+    margin, _ = robot.singularity_margin(x_new[0:2])
+    speed2 = ca.sumsqr(x_new[2:4])
+    # Comparisons with NaN are false, so a NaN anywhere also ends the rollout here.
+    ok = alive * (margin > settings.min_singularity_margin) * (speed2 < settings.max_speed**2)
+    x_next = ca.vertcat(ca.if_else(ok, x_new, x[0:4]), ok)
+    return ca.Function(
+        "closed_loop_step",
+        [x, theta_d, dtheta_d, d, gains],
+        [x_next, p, theta_a, tau, alive],
+        ["x", "theta_d", "dtheta_d", "d", "gains"],
+        ["x_next", "p", "theta_a", "tau", "alive"],
+    )
+
+
+def _check_law(control_law: ca.Function) -> None:
+    if not isinstance(control_law, ca.Function):
+        raise TypeError(f"control_law must be a casadi.Function, got {type(control_law)!r}")
+    if control_law.n_in() != 3 or control_law.n_out() < 1:
+        raise ValueError(
+            "control_law must take (e, de, gains) and return tau first, got "
+            f"inputs {control_law.name_in()} and outputs {control_law.name_out()}"
+        )
+    for i, name in enumerate(("e", "de")):
+        if control_law.sparsity_in(i).shape != (3, 1):
+            raise ValueError(
+                f"control_law input {i} ({name}) must have shape (3, 1), "
+                f"got {control_law.sparsity_in(i).shape}"
+            )
+    if control_law.sparsity_out(0).shape != (3, 1):
+        raise ValueError(
+            f"control_law output 0 (tau) must have shape (3, 1), "
+            f"got {control_law.sparsity_out(0).shape}"
+        )
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time series of one closed-loop rollout, one row per control period from t = 0.
+
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (N,)
+        Sample times, s.
+    p, p_desired : numpy.ndarray, shape (N, 2)
+        Measured and desired end-effector positions, m.
+    theta_a, theta_a_desired : numpy.ndarray, shape (N, 3)
+        Measured and desired active joint angles, rad (the same branch and unwrapped
+        convention, so their difference is the tracking error).
+    tau : numpy.ndarray, shape (N, 3)
+        Controller torques held over each period, N m (without the disturbance).
+    disturbance : numpy.ndarray, shape (N, 3)
+        External torque on the active joints over each period, N m.
+    feasible : bool
+        False when the rollout left the workspace, met a singularity or diverged.
+    reason : str or None
+        Why it is infeasible, with the time it happened.
+    """
+
+    t: np.ndarray
+    p: np.ndarray
+    p_desired: np.ndarray
+    theta_a: np.ndarray
+    theta_a_desired: np.ndarray
+    tau: np.ndarray
+    disturbance: np.ndarray
+    feasible: bool
+    reason: str | None = None
+    metrics: dict[str, tuple[float, str]] = field(default_factory=dict, compare=False)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The time series as a dict of arrays (the ``.npz`` layout of ``it2rrr simulate``)."""
+        names = ("t", "p", "p_desired", "theta_a", "theta_a_desired", "tau", "disturbance")
+        return {name: getattr(self, name) for name in names}
+
+
+Disturbance = Callable[[np.ndarray], np.ndarray]
+
+
+class ClosedLoopSimulator:
+    """A compiled closed-loop rollout of one trajectory under one control law.
+
+    Parameters
+    ----------
+    robot : model.Robot3RRR
+        The plant.
+    control_law : casadi.Function
+        ``(e, de, gains) -> tau``, see the module docstring.
+    trajectory : model.trajectory.WaypointTrajectory
+        Desired end-effector path; the robot starts at rest at ``trajectory.start``.
+    disturbance : callable, optional
+        ``d(t)`` with t of shape (N,), s, returning (N, 3) N m on the active joints;
+        sampled at the middle of each control period and held over it.
+    settings : LoopSettings, optional
+        Sampling period, substeps, failure thresholds.
+    compiled : bool
+        Generate and compile C (default); False runs CasADi's virtual machine.
+    build_dir : path-like, optional
+        Compile cache folder (see :func:`model.codegen.compile_function`).
+    duration : float, optional
+        Simulated time, s (default ``trajectory.duration``); past the trajectory's end
+        the desired position rests on its last waypoint.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> from model import Robot3RRR
+    >>> from model.trajectory import WaypointTrajectory
+    >>> from model.simulation import ClosedLoopSimulator
+    >>> e, de, k = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", 2)
+    >>> pd = ca.Function("pd", [e, de, k], [k[0] * e + k[1] * de], ["e", "de", "gains"], ["tau"])
+    >>> path = WaypointTrajectory(start=(0.135, 0.30), waypoints=((0.10, 0.27),))
+    >>> sim = ClosedLoopSimulator(Robot3RRR(), pd, path)
+    >>> result = sim.simulate([400.0, 10.0])
+    >>> bool(result.feasible), result.metrics["rmse_cartesian"][1]
+    (True, 'm')
+    """
+
+    def __init__(
+        self,
+        robot,
+        control_law: ca.Function,
+        trajectory: WaypointTrajectory,
+        *,
+        disturbance: Disturbance | None = None,
+        settings: LoopSettings | None = None,
+        compiled: bool = True,
+        build_dir=None,
+        duration: float | None = None,
+    ) -> None:
+        _check_law(control_law)
+        self.robot = robot
+        self.control_law = control_law
+        self.trajectory = trajectory
+        self.settings = settings if settings is not None else LoopSettings()
+        self.n_gains = control_law.size1_in(2)
+        h = self.settings.control_period
+        duration = trajectory.duration if duration is None else float(duration)
+        if not np.isfinite(duration):
+            raise ValueError(f"duration must be finite, got {duration!r}")
+        self.n_steps = int(round(duration / h))
+        if self.n_steps < 1:
+            raise ValueError(f"duration {duration} s is shorter than one control period ({h} s)")
+        self.t = np.arange(self.n_steps) * h
+        p_d, v_d, _ = trajectory.sample(self.t)
+        self.p_desired = p_d
+        self.theta_desired, self.dtheta_desired = _desired_joints(robot, p_d, v_d)
+        if disturbance is None:
+            self.disturbance = np.zeros((self.n_steps, 3))
+        else:
+            self.disturbance = np.asarray(disturbance(self.t + 0.5 * h), dtype=float)
+            if self.disturbance.shape != (self.n_steps, 3):
+                raise ValueError(
+                    f"disturbance(t) must return shape ({self.n_steps}, 3), "
+                    f"got {self.disturbance.shape}"
+                )
+        self.step = build_step(robot, control_law, self.settings)
+        rollout = _rollout_function(self.step, self.n_steps, self.n_gains)
+        self.function = compile_function(rollout, build_dir=build_dir) if compiled else rollout
+        self._x0 = np.array([*trajectory.start, 0.0, 0.0])
+        self._batches: dict[int, ca.Function] = {}
+
+    def _check_gains(self, gains: np.ndarray) -> np.ndarray:
+        gains = np.asarray(gains, dtype=float)
+        if gains.ndim == 1:
+            gains = gains[None, :]
+        if gains.ndim != 2 or gains.shape[1] != self.n_gains:
+            raise ValueError(
+                f"gains must have shape ({self.n_gains},) or (n, {self.n_gains}), "
+                f"got {np.shape(gains)}"
+            )
+        if not np.all(np.isfinite(gains)):
+            raise ValueError("gains must be finite (got NaN or inf)")
+        return gains
+
+    def simulate(self, gains: np.ndarray) -> SimulationResult:
+        """Run one rollout with the gain vector ``gains`` (n_gains,)."""
+        return self.simulate_batch(self._check_gains(gains))[0]
+
+    def simulate_batch(self, gains: np.ndarray, n_threads: int = 2) -> list[SimulationResult]:
+        """Run one rollout per row of ``gains`` (n, n_gains), ``n_threads`` at a time."""
+        gains = self._check_gains(gains)
+        n = gains.shape[0]
+        if n not in self._batches:
+            self._batches[n] = (
+                self.function if n == 1 else self.function.map(n, "thread", n_threads)
+            )
+        out = self._batches[n](
+            np.tile(self._x0[:, None], (1, n)),
+            np.tile(self.theta_desired.T, (1, n)),
+            np.tile(self.dtheta_desired.T, (1, n)),
+            np.tile(self.disturbance.T, (1, n)),
+            gains.T,
+        )
+        p, theta, tau, alive = (np.asarray(o) for o in out)
+        return [
+            self._result(
+                *(a[:, k * self.n_steps : (k + 1) * self.n_steps].T for a in (p, theta, tau)),
+                alive[0, k * self.n_steps : (k + 1) * self.n_steps],
+            )
+            for k in range(n)
+        ]
+
+    def simulate_stepwise(self, gains: np.ndarray) -> SimulationResult:
+        """Reference path: a plain Python loop over the (uncompiled) step Function."""
+        gains = self._check_gains(gains)[0]
+        x = np.array([*self._x0, 1.0])
+        rows = []
+        for k in range(self.n_steps):
+            x_next, p, theta, tau, alive = self.step(
+                x, self.theta_desired[k], self.dtheta_desired[k], self.disturbance[k], gains
+            )
+            rows.append((_flat(p), _flat(theta), _flat(tau), float(alive)))
+            x = _flat(x_next)
+        p, theta, tau, alive = (np.array(c) for c in zip(*rows, strict=True))
+        return self._result(p, theta, tau, alive)
+
+    def _result(self, p, theta, tau, alive) -> SimulationResult:
+        dead = np.flatnonzero(alive < 0.5)
+        feasible = dead.size == 0 and bool(np.all(np.isfinite(tau)))
+        reason = None
+        if not feasible:
+            k = int(dead[0]) if dead.size else 0
+            reason = (
+                f"stopped at t = {self.t[k]:.4f} s: the end-effector left the workspace, "
+                "came within the singularity margin, or diverged"
+            )
+        result = SimulationResult(
+            t=self.t,
+            p=p,
+            p_desired=self.p_desired,
+            theta_a=theta,
+            theta_a_desired=self.theta_desired,
+            tau=tau,
+            disturbance=self.disturbance,
+            feasible=feasible,
+            reason=reason,
+        )
+        if feasible:
+            result.metrics.update(tracking_metrics(result, self.settings.control_period))
+        return result
+
+
+def _flat(value) -> np.ndarray:
+    return np.asarray(value, dtype=float).ravel()
+
+
+def _desired_joints(robot, p_d: np.ndarray, v_d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    margin, _ = robot.singularity_margin.map(p_d.shape[0])(p_d.T)
+    margin = _flat(margin)
+    if not np.all(np.isfinite(margin)) or np.min(margin) <= 0.0:
+        bad = int(np.argmin(np.where(np.isfinite(margin), margin, -1.0)))
+        raise ValueError(
+            f"the desired trajectory leaves the workspace at p = {p_d[bad]} m "
+            f"(singularity margin {margin[bad]:.3g})"
+        )
+    theta, _ = robot.inverse_kinematics.map(p_d.shape[0])(p_d.T)
+    j_a, _ = robot.jacobians.map(p_d.shape[0])(p_d.T)
+    j_a = np.asarray(j_a).reshape(3, p_d.shape[0], 2)  # horzcat of (3, 2) blocks
+    dtheta = np.einsum("ikj,kj->ki", j_a, v_d)
+    return np.asarray(theta).T, dtheta
+
+
+def _rollout_function(step: ca.Function, n_steps: int, n_gains: int) -> ca.Function:
+    # The constant inputs are passed once and repeated inside the graph (see the notes).
+    accumulate = step.mapaccum("closed_loop_steps", n_steps)
+    x0 = ca.MX.sym("x0", 4)
+    theta_d = ca.MX.sym("theta_d", 3, n_steps)
+    dtheta_d = ca.MX.sym("dtheta_d", 3, n_steps)
+    d = ca.MX.sym("d", 3, n_steps)
+    gains = ca.MX.sym("gains", n_gains)
+    _, p, theta, tau, alive = accumulate(
+        ca.vertcat(x0, 1), theta_d, dtheta_d, d, ca.repmat(gains, 1, n_steps)
+    )
+    return ca.Function(
+        f"closed_loop_rollout_{n_steps}",
+        [x0, theta_d, dtheta_d, d, gains],
+        [p, theta, tau, alive],
+        ["x0", "theta_d", "dtheta_d", "d", "gains"],
+        ["p", "theta_a", "tau", "alive"],
+    )

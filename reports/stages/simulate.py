@@ -1,0 +1,130 @@
+"""``it2rrr simulate``: one tuned (or given) controller on one of the paper's cases.
+
+Prints the metrics table; with ``--out FILE.npz`` saves the time series (``t, p,
+p_desired, theta_a, theta_a_desired, tau, disturbance``; one row per control period from
+t = 0; ``tau`` is the controllers' torque, without the disturbance) and, beside it,
+``FILE.json`` with the gains, feasibility and every metric with its unit. An infeasible
+run prints why and exits with status 3 (``--allow-infeasible`` writes the files and exits 0,
+so the report can show the failure).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from reports.scenarios import GAIN_NAMES, load_config, make_simulator, validate_gains
+from reports.stages import atomic_write_bytes, atomic_write_json
+
+EXIT_INFEASIBLE = 3
+
+
+def _gain_list(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(
+            f"gains must be comma-separated numbers: {error}"
+        ) from None
+    try:
+        return list(validate_gains(values))
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``simulate``."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="simulate a fuzzy controller on Case I or II",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--controller", choices=("t1", "it2"), required=True)
+    parser.add_argument("--case", choices=("I", "II"), required=True)
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument(
+        "--gains", type=_gain_list, help=f"nine gains, comma-separated: {','.join(GAIN_NAMES)}"
+    )
+    source.add_argument("--gains-from", type=Path, help="a tune_*.json written by it2rrr tune")
+    parser.add_argument("--duration", type=float, help="simulated time, s (default: whole case)")
+    parser.add_argument(
+        "--config", type=Path, help="scenario file (default: reports/scenarios.toml)"
+    )
+    parser.add_argument(
+        "--out", type=Path, help="write the time series here (.npz) and .json beside"
+    )
+    parser.add_argument("--allow-infeasible", action="store_true", help="exit 0 on infeasible runs")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _load_tuned_gains(path: Path, controller: str) -> list[float]:
+    try:
+        tuned = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise SystemExit(f"it2rrr simulate: cannot read gains from {path}: {error}") from None
+    if tuned.get("controller") != controller:
+        raise SystemExit(
+            f"it2rrr simulate: {path} holds gains of {tuned.get('controller')!r}, "
+            f"not {controller!r}"
+        )
+    return list(validate_gains(tuned["gains"]))
+
+
+def format_metrics(metrics: dict[str, tuple[float, str]]) -> str:
+    """The metrics as an aligned two-column text table."""
+    width = max(len(name) for name in metrics)
+    return "\n".join(
+        f"{name:<{width}}  {value:.6g} {unit}" for name, (value, unit) in metrics.items()
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate, print the metrics, save the outputs; return the exit status."""
+    gains = (
+        args.gains
+        if args.gains is not None
+        else _load_tuned_gains(args.gains_from, args.controller)
+    )
+    scenarios, _ = load_config(args.config)
+    start = time.perf_counter()
+    simulator = make_simulator(args.controller, scenarios[args.case], duration=args.duration)
+    result = simulator.simulate(np.asarray(gains))
+    wall = time.perf_counter() - start
+    simulated = simulator.n_steps * simulator.settings.control_period
+    print(
+        f"{args.controller.upper()} controller, Case {args.case}: "
+        f"{simulated:.3f} s simulated in {wall:.2f} s"
+    )
+
+    if result.feasible:
+        print(format_metrics(result.metrics))
+    else:
+        print(f"infeasible: {result.reason}", file=sys.stderr)
+    if args.out is not None:
+        buffer = io.BytesIO()
+        np.savez(buffer, **result.arrays())
+        atomic_write_bytes(args.out, buffer.getvalue())
+        atomic_write_json(
+            args.out.with_suffix(".json"),
+            {
+                "controller": args.controller,
+                "case": args.case,
+                "gains": [float(g) for g in gains],
+                "gain_names": list(GAIN_NAMES),
+                "feasible": result.feasible,
+                "reason": result.reason,
+                "wall_time_s": wall,
+                "metrics": {k: {"value": v, "unit": u} for k, (v, u) in result.metrics.items()},
+            },
+        )
+    if not result.feasible and not args.allow_infeasible:
+        return EXIT_INFEASIBLE
+    return 0

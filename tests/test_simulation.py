@@ -1,0 +1,122 @@
+"""The compiled closed loop: plant, trajectory and kinematics together; failures; accuracy."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from model import Robot3RRR
+from model.simulation import ClosedLoopSimulator, LoopSettings, build_step
+from model.trajectory import WaypointTrajectory
+
+ROBOT = Robot3RRR()
+SQUARE = WaypointTrajectory(
+    start=(0.135, 0.30),
+    waypoints=((0.10, 0.27), (0.17, 0.27), (0.17, 0.33), (0.10, 0.33), (0.10, 0.27)),
+)
+
+
+def _pd_law() -> ca.Function:
+    e, de, k = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", 2)
+    return ca.Function("pd", [e, de, k], [k[0] * e + k[1] * de], ["e", "de", "gains"], ["tau"])
+
+
+def _zero_law() -> ca.Function:
+    e, de, k = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", 1)
+    return ca.Function("zero", [e, de, k], [ca.DM.zeros(3) * k], ["e", "de", "gains"], ["tau"])
+
+
+@pytest.fixture(scope="module")
+def pd_sim():
+    return ClosedLoopSimulator(ROBOT, _pd_law(), SQUARE)
+
+
+def _feedforward_error(control_period: float) -> float:
+    """Open-loop tracking with the exact inverse-dynamics torque fed in as the disturbance."""
+    settings = LoopSettings(control_period=control_period)
+
+    def inverse_dynamics_torque(t):
+        p, v, a = SQUARE.sample(t)
+        n = t.size
+        tau = ROBOT.inverse_dynamics.map(n)(p.T, v.T, a.T, np.zeros((1, n)))
+        return np.asarray(tau).T
+
+    sim = ClosedLoopSimulator(
+        ROBOT, _zero_law(), SQUARE, disturbance=inverse_dynamics_torque, settings=settings
+    )
+    result = sim.simulate([0.0])
+    assert result.feasible
+    return float(np.max(np.linalg.norm(result.p - result.p_desired, axis=1)))
+
+
+def test_feedforward_inverse_dynamics_tracks_the_trajectory():
+    # Midpoint-sampled torques held over each period: the drift is second order in h.
+    coarse, fine = _feedforward_error(1e-3), _feedforward_error(5e-4)
+    assert fine < 5e-6  # m, over a 0.07 m square in 3 s, with no feedback at all
+    assert 2.5 < coarse / fine < 6.0
+
+
+def test_zero_gains_and_no_disturbance_leave_the_robot_at_rest(pd_sim):
+    result = pd_sim.simulate([0.0, 0.0])
+    assert result.feasible
+    np.testing.assert_array_equal(result.p, np.tile(SQUARE.start, (result.t.size, 1)))
+    np.testing.assert_array_equal(result.tau, 0.0)
+
+
+def test_compiled_rollout_equals_python_step_loop(pd_sim):
+    gains = [600.0, 12.0]
+    compiled, stepwise = pd_sim.simulate(gains), pd_sim.simulate_stepwise(gains)
+    np.testing.assert_allclose(compiled.p, stepwise.p, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(compiled.tau, stepwise.tau, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(compiled.theta_a, stepwise.theta_a, rtol=0, atol=1e-12)
+
+
+def test_pd_tracks_the_square_and_metrics_are_consistent(pd_sim):
+    result = pd_sim.simulate([600.0, 12.0])
+    m = result.metrics
+    assert result.feasible and m["rmse_cartesian"][0] < 1e-3
+    assert m["rmse_cartesian"][0] == pytest.approx(np.hypot(m["rmse_x"][0], m["rmse_y"][0]))
+    assert all(unit for _, unit in m.values())
+    t = result.t
+    assert t[0] == 0.0 and t.size == 6000 and np.allclose(np.diff(t), 5e-4)
+
+
+def test_batch_flags_infeasible_members_and_keeps_the_others(pd_sim):
+    gains = np.array([[600.0, 12.0], [1e6, 0.0], [300.0, 6.0]])
+    results = pd_sim.simulate_batch(gains)
+    assert [r.feasible for r in results] == [True, False, True]
+    assert "stopped at t =" in results[1].reason
+    assert np.all(np.isfinite(results[1].p)), "a failed rollout is frozen, not NaN"
+    single = pd_sim.simulate(gains[2])
+    np.testing.assert_array_equal(results[2].p, single.p)
+
+
+def test_doubling_substeps_changes_metrics_negligibly():
+    gains = [600.0, 12.0]
+    base = ClosedLoopSimulator(ROBOT, _pd_law(), SQUARE).simulate(gains).metrics
+    fine = (
+        ClosedLoopSimulator(ROBOT, _pd_law(), SQUARE, settings=LoopSettings(substeps=2))
+        .simulate(gains)
+        .metrics
+    )
+    for name in ("rmse_cartesian", "rmse_joint", "tau_rms_1", "effort_2", "chattering_3"):
+        assert fine[name][0] == pytest.approx(base[name][0], rel=1e-6, abs=1e-12), name
+
+
+def test_bad_inputs_get_clear_errors(pd_sim):
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        pd_sim.simulate([1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="finite"):
+        pd_sim.simulate([np.nan, 1.0])
+    with pytest.raises(TypeError, match="casadi.Function"):
+        ClosedLoopSimulator(ROBOT, lambda e, de, k: e, SQUARE)
+    e, de, k = ca.SX.sym("e", 2), ca.SX.sym("de", 2), ca.SX.sym("k")
+    bad = ca.Function("bad", [e, de, k], [e + de * k])
+    with pytest.raises(ValueError, match=r"shape \(3, 1\)"):
+        build_step(ROBOT, bad, LoopSettings())
+    outside = WaypointTrajectory(start=(0.135, 0.30), waypoints=((2.0, 2.0),))
+    with pytest.raises(ValueError, match="leaves the workspace"):
+        ClosedLoopSimulator(ROBOT, _pd_law(), outside, compiled=False)
+    with pytest.raises(ValueError, match="substeps"):
+        LoopSettings(substeps=0)
+    with pytest.raises(ValueError, match="control_period"):
+        LoopSettings(control_period=-1.0)
