@@ -1,0 +1,400 @@
+"""Type-1 and interval Type-2 PD-like Mamdani fuzzy controllers (issue 3).
+
+Both controllers map the normalised error ``e`` and error rate ``de`` (dimensionless,
+saturated to [-1, 1]) to a normalised output ``u`` in [-1, 1], through: triangular
+fuzzification, the rule base of the paper's Table 1 (``min`` for AND), ``min``
+implication, ``max`` aggregation over K output points, then the discrete centroid (T1) or
+Karnik-Mendel type reduction to ``[y_l, y_r]`` and ``u = (y_l + y_r) / 2`` (IT2).
+
+NaN handling: a NaN input gives NaN outputs (``u``, ``y_l``, ``y_r``); ``+-inf``
+saturates to ``+-1`` like any input beyond the universe.
+
+Examples
+--------
+>>> from fuzzy import T1Controller, IT2Controller
+>>> t1, it2 = T1Controller(), IT2Controller()
+>>> float(t1(0.0, 0.0)), float(it2(0.0, 0.0))
+(0.0, 0.0)
+>>> u, y_l, y_r = it2.function(0.3, -0.1)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
+
+import casadi as ca
+import numpy as np
+
+from fuzzy import inference
+from fuzzy.rules import RULE_TABLE, rules_by_consequent, validate_rule_table
+from fuzzy.sets import IT2Partition, Partition, output_grid, triangle
+
+__all__ = [
+    "T1Settings",
+    "IT2Settings",
+    "T1Controller",
+    "IT2Controller",
+    "TYPE_REDUCERS",
+    "DEFAULT_T1_PARTITION",
+    "DEFAULT_IT2_PARTITION",
+]
+
+#: Type-1 default sets: seven triangles, half-width 1/3, height 1 (issue 3 assumption).
+DEFAULT_T1_PARTITION: Partition = Partition.uniform()
+
+#: IT2 default sets: upper as the T1 sets, lower half-width 0.2 and height 0.8.
+DEFAULT_IT2_PARTITION: IT2Partition = IT2Partition.uniform()
+
+#: Selectable IT2 type reducers. All are exact; ``closed_form`` is the default.
+TYPE_REDUCERS: tuple[str, ...] = ("closed_form", "km", "ekm", "eiasc")
+
+
+def _check_points(n_points: Any) -> int:
+    if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer):
+        raise ValueError(f"n_points (K) must be an integer >= 2, got {n_points!r}")
+    if n_points < 2:
+        raise ValueError(f"n_points (K) must be at least 2, got {n_points}")
+    return int(n_points)
+
+
+def _check_covers(name: str, partition: Partition) -> None:
+    point = partition.uncovered_point()
+    if point is not None:
+        raise ValueError(
+            f"the {name} sets leave part of the universe [-1, 1] uncovered: every set is 0 at "
+            f"x = {point:g}, so no rule could fire there"
+        )
+
+
+def _check_output(name: str, partition: Partition, table, y: np.ndarray) -> None:
+    grades = partition.grades(y)
+    used = {label for row in table for label in row}
+    for l, label in enumerate(partition.labels):
+        if label in used and not np.any(grades[l] > 0.0):
+            raise ValueError(
+                f"the {name} set {label!r} is 0 at all K = {len(y)} output points, so a rule "
+                "with that consequent could never contribute to the output"
+            )
+
+
+@dataclass(frozen=True)
+class T1Settings:
+    """Settings of the Type-1 controller (all on the normalised, dimensionless universe).
+
+    Parameters
+    ----------
+    error : Partition
+        Sets of the scaled error ``e`` (default: seven triangles, half-width 1/3).
+    error_rate : Partition
+        Sets of the scaled error rate ``de`` (same default).
+    output : Partition
+        Sets of the output ``u`` (same default).
+    rule_table : tuple of tuple of str, shape (n_rate, n_error)
+        Consequent labels, rows = error rate, columns = error (default Table 1).
+    n_points : int
+        K, the number of output points on [-1, 1] (default 101, MATLAB's default).
+
+    Raises
+    ------
+    ValueError
+        Wrong rule-table shape, unknown label, uncovered universe, an output set that is 0
+        at every output point, or K < 2; the message names the problem.
+    """
+
+    error: Partition = DEFAULT_T1_PARTITION
+    error_rate: Partition = DEFAULT_T1_PARTITION
+    output: Partition = DEFAULT_T1_PARTITION
+    rule_table: tuple[tuple[str, ...], ...] = RULE_TABLE
+    n_points: int = 101
+
+    def __post_init__(self) -> None:
+        for name in ("error", "error_rate", "output"):
+            if not isinstance(getattr(self, name), Partition):
+                raise ValueError(f"{name} must be a fuzzy.Partition")
+        object.__setattr__(self, "n_points", _check_points(self.n_points))
+        table = validate_rule_table(
+            self.rule_table, self.error.labels, self.error_rate.labels, self.output.labels
+        )
+        object.__setattr__(self, "rule_table", table)
+        _check_covers("error", self.error)
+        _check_covers("error-rate", self.error_rate)
+        _check_output("output", self.output, table, output_grid(self.n_points))
+
+
+@dataclass(frozen=True)
+class IT2Settings:
+    """Settings of the interval Type-2 controller (normalised, dimensionless universe).
+
+    Parameters
+    ----------
+    error : IT2Partition
+        Upper and lower sets of the scaled error (default: upper half-width 1/3 height 1,
+        lower half-width 0.2 height 0.8).
+    error_rate : IT2Partition
+        Sets of the scaled error rate (same default).
+    output : IT2Partition
+        Sets of the output (same default).
+    rule_table : tuple of tuple of str, shape (n_rate, n_error)
+        Consequent labels, rows = error rate, columns = error (default Table 1).
+    n_points : int
+        K, the number of output points (default 101).
+    type_reducer : {"closed_form", "km", "ekm", "eiasc"}
+        Karnik-Mendel implementation in the CasADi graph: ``closed_form`` (default; every
+        switch point via prefix sums, branch-free), ``km`` (paper Figure 8, unrolled
+        ``max_iterations`` times), ``ekm`` (same update, EKM initial switch points),
+        ``eiasc`` (sequential scan, unrolled K - 1 steps). All give the same interval.
+    max_iterations : int or None
+        Unrolled iterations for ``km``/``ekm``; None means ``K + 1``, which always
+        suffices. An estimate that has not converged gives NaN, never a wrong value.
+
+    Raises
+    ------
+    ValueError
+        As :class:`T1Settings`, plus: a lower MF above its upper one (raised by
+        :class:`IT2Partition`), lower sets leaving the universe uncovered (the lower
+        firing interval must never be empty), an unknown type reducer, or a bad
+        ``max_iterations``.
+    """
+
+    error: IT2Partition = DEFAULT_IT2_PARTITION
+    error_rate: IT2Partition = DEFAULT_IT2_PARTITION
+    output: IT2Partition = DEFAULT_IT2_PARTITION
+    rule_table: tuple[tuple[str, ...], ...] = RULE_TABLE
+    n_points: int = 101
+    type_reducer: str = "closed_form"
+    max_iterations: int | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("error", "error_rate", "output"):
+            if not isinstance(getattr(self, name), IT2Partition):
+                raise ValueError(f"{name} must be a fuzzy.IT2Partition")
+        object.__setattr__(self, "n_points", _check_points(self.n_points))
+        table = validate_rule_table(
+            self.rule_table, self.error.labels, self.error_rate.labels, self.output.labels
+        )
+        object.__setattr__(self, "rule_table", table)
+        y = output_grid(self.n_points)
+        for name, part in (("error", self.error), ("error-rate", self.error_rate)):
+            _check_covers(f"{name} upper", part.upper_partition)
+            _check_covers(f"{name} lower", part.lower_partition)
+        _check_output("output upper", self.output.upper_partition, table, y)
+        _check_output("output lower", self.output.lower_partition, table, y)
+        if self.type_reducer not in TYPE_REDUCERS:
+            raise ValueError(
+                f"unknown type_reducer {self.type_reducer!r}; choose one of {TYPE_REDUCERS}"
+            )
+        if self.max_iterations is not None:
+            m = self.max_iterations
+            if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 1:
+                raise ValueError(f"max_iterations must be a positive integer or None, got {m!r}")
+
+
+def _grades_sx(x: ca.SX, partition: Partition) -> list[ca.SX]:
+    return [triangle(x, t, ca.fmin, ca.fmax) for t in partition.sets]
+
+
+def _max_height(*partitions: Partition) -> float:
+    """Upper bound on any firing strength: min over inputs of their largest apex."""
+    return min(max(t.height for t in p.sets) for p in partitions)
+
+
+class _Controller:
+    """Shared machinery: settings, CasADi functions, numpy evaluation, C export."""
+
+    _settings_class: ClassVar[type]
+    _name: ClassVar[str]
+    output_names: ClassVar[tuple[str, ...]]
+
+    def __init__(self, **settings: Any) -> None:
+        self.settings = self._settings_class(**settings)
+        self.y = output_grid(self.settings.n_points)
+        self.y.setflags(write=False)
+        self._groups = rules_by_consequent(self.settings.rule_table, self._output_labels())
+        e, de = ca.SX.sym("e"), ca.SX.sym("de")
+        outputs = self._graph(e, de)
+        self.function = ca.Function(
+            self._name, [e, de], list(outputs), ["e", "de"], list(self.output_names)
+        )
+        k_p, k_d, k_o = ca.SX.sym("k_p"), ca.SX.sym("k_d"), ca.SX.sym("k_o")
+        u = self.function(k_p * e, k_d * de)
+        u = u[0] if isinstance(u, tuple | list) else u
+        self.pd_function = ca.Function(
+            self._name + "_pd", [e, de, k_p, k_d, k_o], [k_o * u],
+            ["e", "de", "k_p", "k_d", "k_o"], ["u"],
+        )
+        self._maps: dict[int, ca.Function] = {}
+
+    # -- subclass hooks -------------------------------------------------------------
+    def _output_labels(self) -> tuple[str, ...]:
+        return self.settings.output.labels
+
+    def _graph(self, e: ca.SX, de: ca.SX) -> tuple[ca.SX, ...]:  # pragma: no cover
+        raise NotImplementedError
+
+    # -- evaluation -----------------------------------------------------------------
+    def evaluate(self, e: Any, de: Any) -> tuple[np.ndarray, ...]:
+        """Evaluate every output of :attr:`function` on numpy arrays (CasADi VM).
+
+        Parameters
+        ----------
+        e, de : array_like
+            Scaled error and error rate (dimensionless), broadcast together to shape S.
+
+        Returns
+        -------
+        tuple of numpy.ndarray, each shape S
+            One array per entry of :attr:`output_names`.
+        """
+        e_b, de_b = np.broadcast_arrays(np.asarray(e, dtype=float), np.asarray(de, dtype=float))
+        shape = e_b.shape
+        n = int(np.prod(shape, dtype=int))
+        if n == 0:
+            return tuple(np.zeros(shape) for _ in self.output_names)
+        fmap = self._maps.get(n)
+        if fmap is None:
+            fmap = self._maps[n] = self.function.map(n)
+        res = fmap(e_b.reshape(1, n), de_b.reshape(1, n))
+        res = res if isinstance(res, tuple | list) else (res,)
+        return tuple(np.asarray(r, dtype=float).reshape(shape) for r in res)
+
+    def __call__(self, e: Any, de: Any) -> np.ndarray:
+        """Crisp output ``u`` on numpy arrays.
+
+        Parameters
+        ----------
+        e, de : array_like
+            Scaled error and error rate (dimensionless, saturated to [-1, 1]),
+            broadcast together to shape S.
+
+        Returns
+        -------
+        numpy.ndarray, shape S
+            ``u`` in [-1, 1] (NaN where an input is NaN).
+        """
+        return self.evaluate(e, de)[0]
+
+    def export_c(
+        self, directory: Any, name: str, gains: tuple[float, float, float] | None = None
+    ) -> tuple[Any, Any]:
+        """Write a self-contained C99 source/header pair ``name.c``/``name.h``.
+
+        Parameters
+        ----------
+        directory : str or os.PathLike
+            Destination folder (created if missing).
+        name : str
+            C identifier used for the files and the entry point.
+        gains : (k_p, k_d, k_o) or None
+            If given, the PD gains are baked in; otherwise they are arguments.
+
+        Returns
+        -------
+        (pathlib.Path, pathlib.Path)
+            Paths of the ``.c`` and ``.h`` files. See :func:`fuzzy.export.export_c` for
+            the C signatures.
+        """
+        from fuzzy.export import export_c
+
+        return export_c(self, directory, name, gains)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(
+            f"{f.name}={getattr(self.settings, f.name)!r}"
+            for f in fields(self.settings)
+            if f.name in ("n_points", "type_reducer")
+        )
+        return f"{type(self).__name__}({shown})"
+
+
+class T1Controller(_Controller):
+    """Type-1 PD-like Mamdani fuzzy controller.
+
+    Parameters
+    ----------
+    **settings
+        Keywords of :class:`T1Settings` (every one optional; the defaults build the
+        paper's controller).
+
+    Attributes
+    ----------
+    settings : T1Settings
+    y : numpy.ndarray, shape (K,)
+        Output grid.
+    function : casadi.Function
+        SX ``t1_flc(e, de) -> u``, scalar in and out; inputs saturate to [-1, 1].
+    pd_function : casadi.Function
+        SX ``t1_flc_pd(e, de, k_p, k_d, k_o) -> u = k_o * FLC(sat(k_p e), sat(k_d de))``.
+    """
+
+    _settings_class = T1Settings
+    _name = "t1_flc"
+    output_names = ("u",)
+    settings: T1Settings
+
+    def _graph(self, e: ca.SX, de: ca.SX) -> tuple[ca.SX, ...]:
+        s = self.settings
+        e_s, de_s = inference.saturate(e), inference.saturate(de)
+        strengths = inference.rule_strengths(
+            _grades_sx(e_s, s.error), _grades_sx(de_s, s.error_rate), self._groups
+        )
+        agg = inference.aggregate(
+            strengths, s.output.grades(self.y), _max_height(s.error, s.error_rate)
+        )
+        u = inference.centroid(agg, self.y)
+        return (inference.nan_guard(u, e_s, de_s),)
+
+
+class IT2Controller(_Controller):
+    """Interval Type-2 PD-like Mamdani fuzzy controller.
+
+    Parameters
+    ----------
+    **settings
+        Keywords of :class:`IT2Settings` (every one optional; the defaults build the
+        paper's controller with the closed-form Karnik-Mendel reducer).
+
+    Attributes
+    ----------
+    settings : IT2Settings
+    y : numpy.ndarray, shape (K,)
+        Output grid.
+    function : casadi.Function
+        SX ``it2_flc(e, de) -> (u, y_l, y_r)``, scalars; ``u = (y_l + y_r) / 2``.
+    pd_function : casadi.Function
+        SX ``it2_flc_pd(e, de, k_p, k_d, k_o) -> u = k_o * FLC(sat(k_p e), sat(k_d de))``.
+    """
+
+    _settings_class = IT2Settings
+    _name = "it2_flc"
+    output_names = ("u", "y_l", "y_r")
+    settings: IT2Settings
+
+    def _graph(self, e: ca.SX, de: ca.SX) -> tuple[ca.SX, ...]:
+        s = self.settings
+        e_s, de_s = inference.saturate(e), inference.saturate(de)
+        sides = []
+        for side in ("upper", "lower"):
+            err = getattr(s.error, side + "_partition")
+            rate = getattr(s.error_rate, side + "_partition")
+            out = getattr(s.output, side + "_partition")
+            strengths = inference.rule_strengths(
+                _grades_sx(e_s, err), _grades_sx(de_s, rate), self._groups
+            )
+            sides.append(
+                inference.aggregate(strengths, out.grades(self.y), _max_height(err, rate))
+            )
+        upper, lower = sides
+        reducer = s.type_reducer
+        if reducer == "closed_form":
+            y_l, y_r = inference.km_closed_form(self.y, lower, upper)
+        elif reducer in ("km", "ekm"):
+            n_iter = s.max_iterations if s.max_iterations is not None else s.n_points + 1
+            y_l, y_r = inference.km_iterative(
+                self.y, lower, upper, n_iter, enhanced=reducer == "ekm"
+            )
+        else:
+            y_l, y_r = inference.eiasc(self.y, lower, upper)
+        u = (y_l + y_r) / 2.0
+        return tuple(inference.nan_guard(v, e_s, de_s) for v in (u, y_l, y_r))
+
