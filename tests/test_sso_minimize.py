@@ -360,3 +360,21 @@ def test_evaluations_per_iteration_paper_settings():
     per_iter = np.diff(res.history.nfev)
     assert np.all(per_iter >= 30) and np.all(per_iter <= 30 + (30 - res.n_females) // 2)
     assert res.nfev == 30 + per_iter.sum()
+
+
+def test_docstring_examples_and_parameters_documented():
+    import doctest
+    import inspect
+
+    import sso._minimize
+
+    for module in (sso, sso._minimize):
+        failed, attempted = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+        assert attempted > 0 and failed == 0
+    doc = sso.minimize.__doc__
+    params = doc.split("Parameters\n    ----------")[1].split("Returns\n")[0]
+    for name in inspect.signature(sso.minimize).parameters:
+        assert f"\n    {name} :" in params, name
+    for topic in ("Normalised distances", "Minimisation weights", "Repulsion sign",
+                  "Bounds", "Random numbers"):
+        assert topic in doc
