@@ -1,0 +1,400 @@
+"""``it2rrr figures``: our versions of the paper's figures, as PNG files.
+
+Reads the tune and simulate outputs of a build folder and writes ``DIR/figures/*.png``
+plus ``DIR/figures/manifest.json`` (each figure's file, paper counterpart and caption).
+Conventions throughout: T1 and IT2 in the same two colours, the desired path in black
+dashed; Cartesian quantities in mm, joint angles in degrees, torques in N m, time in s.
+Errors are ``e = desired - actual``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from reports.stages import atomic_write_bytes  # noqa: E402
+from reports.stages.provenance import (  # noqa: E402
+    CASES,
+    CONTROLLERS,
+    LABELS,
+    BuildInputs,
+    load_build,
+    load_paper_data,
+    write_json_atomic,
+)
+
+DPI = 110
+COLORS: dict[str, str] = {"t1": "#1f77b4", "it2": "#d62728"}
+DESIRED_STYLE: dict[str, Any] = {"color": "black", "linestyle": "--", "linewidth": 1.0}
+M_TO_MM = 1e3
+RAD_TO_DEG = 180.0 / np.pi
+PAPER_FIGURES: dict[str, dict[str, str]] = {
+    "I": {"xy": "12", "xt": "13", "cart_err": "14", "joint_err": "15", "torque": "16"},
+    "II": {"xy": "17", "xt": "18", "cart_err": "19", "joint_err": "20", "torque": "21"},
+}
+
+
+@dataclass
+class FigureSpec:
+    """One figure of the report.
+
+    Attributes
+    ----------
+    id
+        Stable identifier, also the PNG file stem.
+    draw
+        Builds the figure from the build inputs.
+    caption
+        Our caption (what is plotted, in which units).
+    paper_figure
+        Number of the paper's counterpart figure, or None when the paper has none.
+    case
+        Scenario ("I", "II") or None.
+    """
+
+    id: str
+    draw: Callable[[BuildInputs], Figure]
+    caption: str
+    paper_figure: str | None = None
+    case: str | None = None
+
+
+# --------------------------------------------------------------------------- helpers
+def _label(controller: str) -> str:
+    return LABELS[controller]
+
+
+def _time(inputs: BuildInputs, controller: str, case: str) -> np.ndarray:
+    return np.asarray(inputs.sim(controller, case).arrays["t"], dtype=float)
+
+
+def _legend(fig: Figure, ax: plt.Axes) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="upper right", ncol=len(labels), fontsize=8,
+                   frameon=False)
+
+
+def save_png(fig: Figure, path: Path) -> Path:
+    """Save ``fig`` as PNG at :data:`DPI` to ``path`` atomically and close it."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI)
+    plt.close(fig)
+    atomic_write_bytes(path, buffer.getvalue())
+    return path
+
+
+# --------------------------------------------------------------------------- Cartesian / joints
+def draw_xy(inputs: BuildInputs, case: str) -> Figure:
+    """Draw the x-y path of both controllers against the desired square, mm."""
+    fig, ax = plt.subplots(figsize=(6.0, 5.2), layout="constrained")
+    ref = inputs.sim(CONTROLLERS[0], case).arrays["p_desired"] * M_TO_MM
+    ax.plot(ref[:, 0], ref[:, 1], label="desired", **DESIRED_STYLE)
+    for c in CONTROLLERS:
+        p = inputs.sim(c, case).arrays["p"] * M_TO_MM
+        ax.plot(p[:, 0], p[:, 1], color=COLORS[c], linewidth=1.0, label=_label(c))
+        ax.plot(p[0, 0], p[0, 1], "o", color=COLORS[c], markersize=4)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Case {case}: end-effector path")
+    return fig
+
+
+def draw_xt(inputs: BuildInputs, case: str) -> Figure:
+    """Draw x(t) and y(t) of both controllers with the desired ones, mm over s."""
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, layout="constrained")
+    for j, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
+        t = _time(inputs, CONTROLLERS[0], case)
+        ref = inputs.sim(CONTROLLERS[0], case).arrays["p_desired"][:, j] * M_TO_MM
+        ax.plot(t, ref, label="desired", **DESIRED_STYLE)
+        for c in CONTROLLERS:
+            ax.plot(_time(inputs, c, case), inputs.sim(c, case).arrays["p"][:, j] * M_TO_MM,
+                    color=COLORS[c], linewidth=1.0, label=_label(c))
+        ax.set_ylabel(f"{name} (mm)")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle(f"Case {case}: Cartesian position")
+    return fig
+
+
+def draw_cartesian_errors(inputs: BuildInputs, case: str) -> Figure:
+    """Draw the Cartesian errors e_x, e_y = desired - actual, mm over s."""
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, layout="constrained")
+    for j, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
+        for c in CONTROLLERS:
+            a = inputs.sim(c, case).arrays
+            err = (a["p_desired"][:, j] - a["p"][:, j]) * M_TO_MM
+            ax.plot(_time(inputs, c, case), err, color=COLORS[c], linewidth=1.0,
+                    label=_label(c))
+        ax.axhline(0.0, **DESIRED_STYLE)
+        ax.set_ylabel(f"e_{name} (mm)")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle(f"Case {case}: Cartesian errors (desired - actual)")
+    return fig
+
+
+def draw_joint_errors(inputs: BuildInputs, case: str) -> Figure:
+    """Draw the active-joint errors desired - actual, degrees over s."""
+    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True, layout="constrained")
+    for j, ax in enumerate(axes):
+        for c in CONTROLLERS:
+            a = inputs.sim(c, case).arrays
+            err = np.angle(np.exp(1j * (a["theta_a_desired"][:, j] - a["theta_a"][:, j])))
+            ax.plot(_time(inputs, c, case), err * RAD_TO_DEG, color=COLORS[c],
+                    linewidth=1.0, label=_label(c))
+        ax.axhline(0.0, **DESIRED_STYLE)
+        ax.set_ylabel(f"e_theta{j + 1} (deg)")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle(f"Case {case}: active-joint errors (desired - actual)")
+    return fig
+
+
+def draw_torques(inputs: BuildInputs, case: str) -> Figure:
+    """Draw the controller torques (and the disturbance, if any), N m over s."""
+    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True, layout="constrained")
+    for j, ax in enumerate(axes):
+        for c in CONTROLLERS:
+            a = inputs.sim(c, case).arrays
+            ax.plot(_time(inputs, c, case), a["tau"][:, j], color=COLORS[c], linewidth=0.8,
+                    label=_label(c))
+        dist = inputs.sim(CONTROLLERS[0], case).arrays.get("disturbance")
+        if dist is not None and np.any(dist[:, j] != 0.0):
+            ax.plot(_time(inputs, CONTROLLERS[0], case), dist[:, j], color="0.5",
+                    linestyle=":", linewidth=1.0, label="disturbance")
+        ax.set_ylabel(f"tau_{j + 1} (N m)")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle(f"Case {case}: active-joint torques from the controllers")
+    return fig
+
+
+def draw_deviation(inputs: BuildInputs) -> Figure:
+    """Draw the disturbed (Case II) minus nominal (Case I) response, mm and deg over s."""
+    fig, axes = plt.subplots(5, 1, figsize=(8.0, 10.0), sharex=True, layout="constrained")
+    names = ("x (mm)", "y (mm)", "theta1 (deg)", "theta2 (deg)", "theta3 (deg)")
+    for c in CONTROLLERS:
+        nominal, disturbed = inputs.sim(c, "I").arrays, inputs.sim(c, "II").arrays
+        n = min(len(nominal["t"]), len(disturbed["t"]))
+        t = np.asarray(disturbed["t"][:n])
+        dev_p = (disturbed["p"][:n] - nominal["p"][:n]) * M_TO_MM
+        dev_q = np.angle(np.exp(1j * (disturbed["theta_a"][:n] - nominal["theta_a"][:n])))
+        series = [dev_p[:, 0], dev_p[:, 1], *(dev_q[:, j] * RAD_TO_DEG for j in range(3))]
+        for ax, y in zip(axes, series, strict=True):
+            ax.plot(t, y, color=COLORS[c], linewidth=0.9, label=_label(c))
+    for ax, name in zip(axes, names, strict=True):
+        ax.axhline(0.0, **DESIRED_STYLE)
+        ax.set_ylabel(f"d{name}", fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle("Deviation caused by the disturbance: Case II minus Case I")
+    return fig
+
+
+# --------------------------------------------------------------------------- SSO
+def draw_convergence(inputs: BuildInputs) -> Figure:
+    """Draw the best cost per SSO iteration (and every evaluated cost), mm, log scale."""
+    fig, ax = plt.subplots(figsize=(7.0, 4.5), layout="constrained")
+    for c in CONTROLLERS:
+        tune = inputs.tune[c]
+        scale = M_TO_MM if tune.get("cost_unit", "m") == "m" else 1.0
+        hist = inputs.history.get(c)
+        if hist is not None and "costs" in hist:
+            costs = np.asarray(hist["costs"], dtype=float) * scale
+            it = np.asarray(hist.get("iteration", np.zeros_like(costs)), dtype=float)
+            ok = np.isfinite(costs) & (costs > 0)
+            ax.scatter(it[ok], costs[ok], s=4, color=COLORS[c], alpha=0.15, linewidths=0)
+        best = np.asarray(tune["best_cost_history"], dtype=float) * scale
+        ax.plot(np.arange(len(best)), best, "-o", color=COLORS[c], markersize=3,
+                label=f"{_label(c)} best so far")
+    ax.set_yscale("log")
+    ax.set_xlabel("SSO iteration")
+    unit = "mm" if inputs.tune[CONTROLLERS[0]].get("cost_unit", "m") == "m" else "?"
+    name = inputs.tune[CONTROLLERS[0]].get("cost_name", "cost")
+    ax.set_ylabel(f"{name} ({unit})")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("SSO convergence (dots: every evaluated spider)")
+    return fig
+
+
+# --------------------------------------------------------------------------- fuzzy (Fig. 10)
+def _controllers() -> dict[str, Any]:
+    from reports.stages.tables import default_controllers
+
+    return default_controllers()
+
+
+def draw_membership(inputs: BuildInputs) -> Figure:
+    """Draw the membership functions of the T1 and IT2 controllers (upper, lower, FOU)."""
+    from fuzzy.plots import plot_membership_functions
+
+    del inputs
+    ctrl = _controllers()
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8), layout="constrained")
+    for ax, c in zip(axes, CONTROLLERS, strict=True):
+        plot_membership_functions(ctrl[c], ax=ax)
+        ax.set_title(f"{_label(c)} sets (same for e, de and u)")
+        ax.set_xlabel("normalised universe (-)")
+        ax.set_ylabel("membership (-)")
+    return fig
+
+
+def draw_surfaces(inputs: BuildInputs) -> Figure:
+    """Draw the control surfaces FLC(e, de) of T1 and IT2 and their difference."""
+    from fuzzy.plots import plot_control_surface
+
+    del inputs
+    ctrl = _controllers()
+    fig = plt.figure(figsize=(13.0, 4.2), layout="constrained")
+    for i, c in enumerate(CONTROLLERS):
+        ax = fig.add_subplot(1, 3, i + 1)
+        plot_control_surface(ctrl[c], ax=ax, n=41)
+        ax.set_title(f"{_label(c)} control surface u(e, de)")
+    ax = fig.add_subplot(1, 3, 3)
+    grid = np.linspace(-1.0, 1.0, 41)
+    e, de = np.meshgrid(grid, grid)
+    diff = np.asarray(ctrl["it2"](e, de), dtype=float) - np.asarray(ctrl["t1"](e, de),
+                                                                       dtype=float)
+    lim = max(float(np.nanmax(np.abs(diff))), 1e-12)
+    mesh = ax.pcolormesh(e, de, diff, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+    fig.colorbar(mesh, ax=ax, label="u_IT2 - u_T1 (-)")
+    ax.set_xlabel("scaled error e (-)")
+    ax.set_ylabel("scaled error rate de (-)")
+    ax.set_title("IT2 minus T1")
+    return fig
+
+
+# --------------------------------------------------------------------------- registry
+def figure_specs() -> list[FigureSpec]:
+    """Return every figure of the report, in report order."""
+    specs = [
+        FigureSpec("fig10_membership", draw_membership,
+                   "Membership functions NB..PB of the T1 controller and of the IT2 "
+                   "controller (upper and lower functions, footprint of uncertainty shaded); "
+                   "normalised universe [-1, 1], the same sets on e, de and u.", "10"),
+        FigureSpec("control_surfaces", draw_surfaces,
+                   "Control surfaces u = FLC(e, de) of the T1 and IT2 controllers on the "
+                   "normalised inputs, and their difference (the paper shows none).", None),
+        FigureSpec("sso_convergence", draw_convergence,
+                   "SSO convergence of both tunings: best cost so far per iteration "
+                   "(combined Cartesian RMSE on Case I, mm, log scale); dots are every "
+                   "evaluated spider. The paper shows no convergence curve.", None),
+    ]
+    titles = {
+        "xy": ("x-y path of both controllers against the desired square (black dashed), mm; "
+               "dots mark the start."),
+        "xt": "x(t) and y(t) of both controllers and the desired ones (black dashed), mm vs s.",
+        "cart_err": "Cartesian errors e_x, e_y = desired - actual, mm vs s.",
+        "joint_err": "Active-joint errors e_theta_i = desired - actual, degrees vs s.",
+        "torque": ("Active-joint torques from the controllers (without the disturbance), "
+                   "N m vs s."),
+    }
+    draws = {"xy": draw_xy, "xt": draw_xt, "cart_err": draw_cartesian_errors,
+             "joint_err": draw_joint_errors, "torque": draw_torques}
+    for case in CASES:
+        extra = " Case II: 0.5 sin(10 t) N m on each active joint." if case == "II" else ""
+        for key, draw in draws.items():
+            specs.append(FigureSpec(
+                f"case{case}_{key}", _bind_case(draw, case),
+                f"Case {case}. {titles[key]}{extra}", PAPER_FIGURES[case][key], case))
+    specs.append(FigureSpec(
+        "deviation", draw_deviation,
+        "Effect of the disturbance: Case II minus Case I response of each controller "
+        "(x, y in mm; active joints in degrees) vs s; its variance is the paper's "
+        "robustness measure.", None, "II"))
+    return specs
+
+
+def _bind_case(draw: Callable[[BuildInputs, str], Figure], case: str
+               ) -> Callable[[BuildInputs], Figure]:
+    def bound(inputs: BuildInputs) -> Figure:
+        return draw(inputs, case)
+
+    bound.__name__ = f"{draw.__name__}_case{case}"
+    return bound
+
+
+def build_figures(build: str | Path) -> dict[str, Any]:
+    """Draw every figure into ``build/figures`` and write the manifest.
+
+    Parameters
+    ----------
+    build
+        Build folder holding the tune and simulate outputs.
+
+    Returns
+    -------
+    dict
+        The manifest (also written to ``build/figures/manifest.json``).
+    """
+    start = time.perf_counter()
+    build = Path(build)
+    inputs = load_build(build)
+    out = build / "figures"
+    paper = load_paper_data()["figures"]
+    entries = []
+    for spec in figure_specs():
+        save_png(spec.draw(inputs), out / f"{spec.id}.png")
+        entries.append({
+            "id": spec.id,
+            "file": f"{spec.id}.png",
+            "caption": spec.caption,
+            "case": spec.case,
+            "paper_figure": spec.paper_figure,
+            "paper_caption": paper.get(spec.paper_figure) if spec.paper_figure else None,
+        })
+    manifest = {
+        "figures": entries,
+        "colors": COLORS,
+        "units": {"cartesian": "mm", "joint": "deg", "torque": "N m", "time": "s"},
+        "error_convention": "e = desired - actual",
+        "dpi": DPI,
+        "wall_time_s": time.perf_counter() - start,
+    }
+    write_json_atomic(out / "manifest.json", manifest)
+    return manifest
+
+
+# --------------------------------------------------------------------------- CLI
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``it2rrr figures``."""
+    parser = subparsers.add_parser(
+        "figures", help="draw the report's figures (PNG) from the tune/simulate outputs",
+        description="Draw our versions of the paper's Figs 10, 12-21, SSO convergence, control "
+                    "surfaces and the disturbance deviation into DIR/figures/.",
+    )
+    parser.add_argument("--build", type=Path, default=Path("reports/build"), metavar="DIR",
+                        help="build folder (default: reports/build)")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the figures stage; print a one-line summary."""
+    manifest = build_figures(args.build)
+    print(f"figures: {len(manifest['figures'])} PNG files in {Path(args.build) / 'figures'} "
+          f"({manifest['wall_time_s']:.1f} s)")
+    return 0

@@ -1,0 +1,348 @@
+"""Tests of the report stages (figures, tables, render) on synthetic build folders.
+
+The synthetic inputs follow the file contract of the tune and simulate stages exactly
+(names, arrays, shapes, units, metric names) but their numbers are made up: they only
+ever live in pytest's tmp folders, never in the real report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import json
+import re
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reports.stages import figures, provenance, tables
+
+N_SAMPLES = 1200  # 0.6 s at 0.5 ms: enough for the shapes, cheap to draw
+DT = 5e-4
+BOUNDS = [0.01, 50.0]
+SQUARE = np.array([[0.10, 0.27], [0.17, 0.27], [0.17, 0.33], [0.10, 0.33], [0.10, 0.27]])
+
+
+# --------------------------------------------------------------------------- synthetic data
+def _desired(n: int) -> tuple[np.ndarray, np.ndarray]:
+    s = np.linspace(0.0, 4.0, n)
+    seg = np.minimum(s.astype(int), 3)
+    u = (s - seg)[:, None]
+    p = SQUARE[seg] + u * (SQUARE[seg + 1] - SQUARE[seg])
+    theta = np.stack([1.3 + 2 * p[:, 0], 3.4 - 3 * p[:, 1], -0.8 + p.sum(axis=1)], axis=1)
+    return p, theta
+
+
+def _metrics(a: dict[str, np.ndarray]) -> dict[str, dict[str, float | str]]:
+    e_p = a["p_desired"] - a["p"]
+    e_q = a["theta_a_desired"] - a["theta_a"]
+    tau = a["tau"]
+    m: dict[str, tuple[float, str]] = {
+        "rmse_x": (np.sqrt(np.mean(e_p[:, 0] ** 2)), "m"),
+        "rmse_y": (np.sqrt(np.mean(e_p[:, 1] ** 2)), "m"),
+        "rmse_cartesian": (np.sqrt(np.mean(np.sum(e_p**2, axis=1))), "m"),
+        "rmse_joint": (np.sqrt(np.mean(np.sum(e_q**2, axis=1))), "rad"),
+    }
+    for j in range(3):
+        m[f"rmse_theta_{j + 1}"] = (np.sqrt(np.mean(e_q[:, j] ** 2)), "rad")
+        m[f"tau_rms_{j + 1}"] = (np.sqrt(np.mean(tau[:, j] ** 2)), "N m")
+        m[f"tau_peak_{j + 1}"] = (np.max(np.abs(tau[:, j])), "N m")
+        m[f"effort_{j + 1}"] = (np.sum(tau[:, j] ** 2) * DT, "N^2 m^2 s")
+        m[f"chattering_{j + 1}"] = (np.sqrt(np.mean(np.diff(tau[:, j]) ** 2)), "N m")
+    return {k: {"value": float(v), "unit": u} for k, (v, u) in m.items()}
+
+
+def write_synthetic_build(build: Path, seed: int = 0) -> Path:
+    """Write tune_* and sim_* files in the stages' exact format, with made-up numbers."""
+    rng = np.random.default_rng(seed)
+    build.mkdir(parents=True, exist_ok=True)
+    p_d, q_d = _desired(N_SAMPLES)
+    t = np.arange(N_SAMPLES) * DT
+    amplitude = {"t1": 2e-3, "it2": 5e-4}
+    for c in ("t1", "it2"):
+        gains = rng.uniform(1.0, 40.0, 9)
+        gains[8 if c == "it2" else 0] = BOUNDS[1 if c == "it2" else 0]  # one gain on a bound
+        best = np.sort(rng.uniform(1e-4, 1e-2, 5))[::-1]
+        tune = {"controller": c, "gains": gains.tolist(), "gain_names": list(provenance.GAIN_NAMES),
+                "cost": float(best[-1]), "cost_name": "rmse_cartesian", "cost_unit": "m",
+                "best_cost_history": best.tolist(), "nfev": 40, "nit": 4, "n_failed": 1,
+                "seed": 2013, "wall_time_s": 1.5,
+                "settings": {"n_spiders": 6, "n_iterations": 4, "bounds": BOUNDS, "pf": 0.7}}
+        (build / f"tune_{c}.json").write_text(json.dumps(tune))
+        np.savez(build / f"tune_{c}_history.npz", positions=rng.uniform(0.01, 50, (40, 9)),
+                 costs=np.append(rng.uniform(1e-4, 1e-1, 39), np.inf),
+                 iteration=np.repeat(np.arange(5), 8)[:40])
+        for case in ("I", "II"):
+            dist = np.zeros((N_SAMPLES, 3))
+            if case == "II":
+                dist[:] = 0.5 * np.sin(10 * t)[:, None]
+            a = amplitude[c] * (2.0 if case == "II" else 1.0)
+            wobble = np.sin(2 * np.pi * 3 * t)[:, None]
+            arrays = {
+                "t": t, "p_desired": p_d, "p": p_d + a * wobble * np.array([1.0, 0.5]),
+                "theta_a_desired": q_d, "theta_a": q_d + 5 * a * wobble * np.ones(3),
+                "tau": (2.0 if c == "t1" else 1.0) * np.cos(4 * t)[:, None] * np.array([1, 2, 3])
+                + rng.normal(0.0, 0.01, (N_SAMPLES, 3)),
+                "disturbance": dist,
+            }
+            np.savez(build / f"sim_{c}_case{case}.npz", **arrays)
+            info = {"controller": c, "case": case, "gains": gains.tolist(), "feasible": True,
+                    "reason": None, "wall_time_s": 0.05, "metrics": _metrics(arrays)}
+            (build / f"sim_{c}_case{case}.json").write_text(json.dumps(info))
+    return build
+
+
+# --------------------------------------------------------------------------- fuzzy stand-ins
+class _StubController:
+    """A saturated linear surface standing in for the fuzzy controllers before they land."""
+
+    def __init__(self, slope: float) -> None:
+        self.slope = slope
+
+    def __call__(self, e, de):
+        return np.clip(-self.slope * (np.asarray(e) + 0.5 * np.asarray(de)), -1.0, 1.0)
+
+
+def _fuzzy_available() -> bool:
+    try:
+        import fuzzy.plots  # noqa: F401
+        from fuzzy import IT2Controller, T1Controller  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def fuzzy_api():
+    """Use the real fuzzy package when it is there, else stand-ins with the same API."""
+    if _fuzzy_available():
+        yield tables.default_controllers()
+        return
+    mp = pytest.MonkeyPatch()
+    stubs = {"t1": _StubController(1.0), "it2": _StubController(1.3)}
+    plots = types.ModuleType("fuzzy.plots")
+
+    def plot_membership_functions(controller, ax=None):
+        x = np.linspace(-1, 1, 101)
+        for c in np.linspace(-1, 1, 7):
+            ax.plot(x, np.maximum(0, 1 - 3 * np.abs(x - c)))
+        return ax
+
+    def plot_control_surface(controller, ax=None, n=41):
+        g = np.linspace(-1, 1, n)
+        e, de = np.meshgrid(g, g)
+        ax.pcolormesh(e, de, controller(e, de), shading="auto")
+        return ax
+
+    plots.plot_membership_functions = plot_membership_functions
+    plots.plot_control_surface = plot_control_surface
+    mp.setitem(sys.modules, "fuzzy.plots", plots)
+    mp.setattr(tables, "default_controllers", lambda: stubs)
+    yield stubs
+    mp.undo()
+
+
+@pytest.fixture(scope="module")
+def build(tmp_path_factory, fuzzy_api) -> Path:
+    """A synthetic build folder on which figures and tables have run."""
+    root = write_synthetic_build(tmp_path_factory.mktemp("build"))
+    figures.build_figures(root)
+    tables.build_results(root, controllers=fuzzy_api)
+    return root
+
+
+@pytest.fixture(scope="module")
+def results(build) -> dict:
+    return json.loads((build / "results.json").read_text())
+
+
+# --------------------------------------------------------------------------- paper data
+def test_paper_data_has_every_table_as_printed():
+    paper = provenance.load_paper_data()
+    for n in range(2, 9):
+        assert f"table{n}" in paper
+    assert [r["value"] for r in paper["table3"]["rows"]][:3] == [5.423, 20.876, 11.213]
+    assert paper["table4"]["rows"][7]["value"] == 0.279565
+    assert paper["table5"]["rows"][0]["improvement_pct"] == 97.571
+    assert paper["table8"]["rows"][2]["it2"] == pytest.approx(6.4217e-2)
+    assert all(paper[f"table{n}"]["unit_printed"] is None for n in (5, 6, 7, 8))
+
+
+# --------------------------------------------------------------------------- figures
+def test_figures_and_manifest(build):
+    manifest = json.loads((build / "figures" / "manifest.json").read_text())
+    ids = {f["id"] for f in manifest["figures"]}
+    paper_figs = {f["paper_figure"] for f in manifest["figures"]} - {None}
+    assert paper_figs == {"10", *(str(n) for n in range(12, 22))}
+    assert {"sso_convergence", "control_surfaces", "deviation"} <= ids
+    for entry in manifest["figures"]:
+        png = build / "figures" / entry["file"]
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert entry["caption"]
+        if entry["paper_figure"]:
+            assert entry["paper_caption"]
+    assert manifest["colors"]["t1"] != manifest["colors"]["it2"]
+    assert not list((build / "figures").glob(".*tmp*")), "temporary files left behind"
+
+
+def test_figures_fail_cleanly_without_inputs(tmp_path):
+    with pytest.raises(FileNotFoundError, match="tune_t1.json"):
+        figures.build_figures(tmp_path)
+    assert not (tmp_path / "figures" / "manifest.json").exists()
+
+
+# --------------------------------------------------------------------------- results.json
+def test_results_has_every_table_with_units(results):
+    t = results["tables"]
+    for key in ("table2", "table3", "table4", "table5", "table6", "table7", "table8",
+                "torque", "robustness", "small_signal", "tuning", "feasibility"):
+        assert key in t, key
+        assert t[key]["rows"], key
+        for column in t[key]["columns"]:
+            assert {"key", "label", "unit"} <= set(column)
+            for row in t[key]["rows"]:
+                assert column["key"] in row, (key, column["key"])
+    units = {c["key"]: c["unit"] for c in t["table5"]["columns"]}
+    assert units["ours_t1"] == "mm" and units["ours_t1_si"] == "m"
+    assert {c["key"]: c["unit"] for c in t["table6"]["columns"]}["ours_t1"] == "deg"
+    assert "interpretation" in results["units_interpretation"]
+
+
+def test_rmse_values_and_improvements(build, results):
+    sim = json.loads((build / "sim_t1_caseI.json").read_text())
+    row = results["tables"]["table5"]["rows"][0]
+    assert row["key"] == "x" and row["paper_t1"] == 0.1466
+    assert row["ours_t1"] == pytest.approx(sim["metrics"]["rmse_x"]["value"] * 1e3)
+    assert row["ours_improvement_pct"] == pytest.approx(
+        (row["ours_t1"] - row["ours_it2"]) / row["ours_t1"] * 100)
+    assert row["paper_improvement_recomputed_pct"] == pytest.approx(
+        (0.1466 - 0.0036) / 0.1466 * 100)
+    j1 = results["tables"]["table6"]["rows"][0]
+    assert j1["ours_t1"] == pytest.approx(
+        np.degrees(sim["metrics"]["rmse_theta_1"]["value"]))
+
+
+def test_gains_tables_and_bounds(build, results):
+    tune = json.loads((build / "tune_it2.json").read_text())
+    rows = results["tables"]["table4"]["rows"]
+    assert [r["ours"] for r in rows] == pytest.approx(tune["gains"])
+    assert rows[8]["on_bound"] == "upper"
+    assert results["tables"]["table3"]["rows"][0]["on_bound"] == "lower"
+    assert results["evidence"]["gains_on_bounds"]["it2"] == {"K_o3": "upper"}
+    assert results["tables"]["table2"]["reduced_budget"] is True
+
+
+def test_claims_are_decided_with_numbers(results):
+    ids = {c["id"] for c in results["claims"]}
+    assert ids == {"rmse_cartesian_caseI", "rmse_joint_caseI", "rmse_cartesian_caseII",
+                   "rmse_joint_caseII", "torque", "robustness"}
+    for claim in results["claims"]:
+        assert isinstance(claim["holds"], bool)
+        assert claim["numbers"] and claim["criterion"] and claim["unit"]
+        assert "small_signal_gains" in claim["evidence"]
+    # the synthetic IT2 has the smaller errors, torques and deviations everywhere
+    assert all(c["holds"] for c in results["claims"])
+
+
+def test_robustness_is_variance_of_deviation(build, results):
+    a = np.load(build / "sim_t1_caseI.npz")
+    b = np.load(build / "sim_t1_caseII.npz")
+    expected = np.var((b["p"][:, 0] - a["p"][:, 0]) * 1e3)
+    row = next(r for r in results["tables"]["robustness"]["rows"] if r["quantity"] == "x")
+    assert row["t1"] == pytest.approx(expected) and row["unit"] == "mm^2"
+
+
+def test_small_signal_gains(results, fuzzy_api):
+    rows = results["tables"]["small_signal"]["rows"]
+    assert len(rows) == 2 * 2 * 3
+    slope_e, _ = tables.flc_slopes(fuzzy_api["t1"])
+    paper_t1_j1 = next(r for r in rows if r["controller"] == "T1" and r["gains"] == "paper"
+                       and r["joint"] == 1)
+    assert paper_t1_j1["kp_small_signal"] == pytest.approx(10.021 * 5.423 * slope_e)
+
+
+def test_paper_inconsistencies_are_computed(results):
+    items = {i["id"]: i for i in results["paper_inconsistencies"]}
+    for key in ("rmse_magnitudes", "improvement_percentages", "S_ab_cos", "table1_sign",
+                "start_point", "sso_weights", "female_repulsion_sign"):
+        assert key in items
+    flagged = {(d["table"], d["row"]) for d in items["improvement_percentages"]["data"]}
+    assert (6, "Along Joint I") in flagged  # printed 88.53 %, recomputed 60.8 %
+    assert (5, "Y") not in flagged
+    assert items["start_point"]["data"]["unreachable_chains"]
+
+
+def test_assumptions_and_provenance(results):
+    a = results["assumptions"]
+    assert a["robot"]["active_link_length"] > 0
+    assert a["loop"]["control_period"] == 5e-4
+    assert a["trajectory"]["start"]
+    assert a["tuning"]["seed"] == 2013
+    p = results["provenance"]
+    assert re.fullmatch(r"[0-9a-f]{40}|unknown", p["git_commit"])
+    assert {"python", "casadi", "numpy", "matplotlib"} <= set(p["versions"])
+    assert p["machine"]["cpu_count"] >= 1
+    assert p["seeds"] == {"t1": 2013, "it2": 2013}
+    assert p["stage_wall_time_s"]["tables"] > 0 and p["stage_wall_time_s"]["figures"] > 0
+
+
+def test_results_json_is_strict(build):
+    text = (build / "results.json").read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    json.loads(text)
+
+
+def test_atomic_write_leaves_old_file_on_failure(tmp_path):
+    target = tmp_path / "results.json"
+    provenance.write_json_atomic(target, {"a": 1})
+    with pytest.raises(TypeError):
+        provenance.write_json_atomic(target, {"a": object()})
+    assert json.loads(target.read_text()) == {"a": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
+
+
+def test_cli_parsers_register_their_subcommands():
+    from reports.stages import render
+
+    parser = argparse.ArgumentParser()
+    sub = parser.add_subparsers(dest="command")
+    for module in (figures, tables, render):
+        module.add_parser(sub)
+    for name in ("figures", "tables", "render"):
+        args = parser.parse_args([name, "--build", "somewhere"])
+        assert args.build == Path("somewhere") and callable(args.func)
+
+
+# --------------------------------------------------------------------------- render
+@pytest.fixture(scope="module")
+def html(build) -> str:
+    from reports.stages import render
+
+    render.render_report(build)
+    return (build / "index.html").read_text()
+
+
+def test_html_is_self_contained(html):
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", html)
+    assert "<script src" not in html
+    images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)
+    assert images
+    assert base64.b64decode(images[0])[:4] == b"\x89PNG"
+
+
+def test_html_has_every_table_and_figure(build, html):
+    manifest = json.loads((build / "figures" / "manifest.json").read_text())
+    assert len(re.findall(r'src="data:image/png;base64,', html)) >= len(manifest["figures"])
+    for entry in manifest["figures"]:
+        assert f'id="fig-{entry["id"]}"' in html, entry["id"]
+    results = json.loads((build / "results.json").read_text())
+    for key in results["tables"]:
+        assert f'id="table-{key}"' in html, key
+    for heading in ("Assumptions and deviations", "Inconsistencies in the paper", "Provenance"):
+        assert heading in html
+    for claim in results["claims"]:
+        assert f'id="claim-{claim["id"]}"' in html
+    assert "Traceback" not in html and "Error" not in re.sub(r"<[^>]+>", "", html)[:200]
