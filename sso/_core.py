@@ -85,6 +85,24 @@ def weights(costs: FloatArray) -> FloatArray:
     return w
 
 
+def median(v: FloatArray) -> float:
+    """Return the median of a non-empty 1-D array (as ``np.median``, with less overhead).
+
+    Parameters
+    ----------
+    v : ndarray, shape (m,)
+        Values, m >= 1.
+
+    Returns
+    -------
+    float
+        The middle value, or the mean of the two middle values for even m.
+    """
+    s = np.sort(v)
+    m = s.size
+    return float(s[m // 2]) if m % 2 else float((s[m // 2 - 1] + s[m // 2]) / 2.0)
+
+
 def squared_distances(u: FloatArray) -> FloatArray:
     """Squared Euclidean distances between all pairs of rows of ``u``.
 
@@ -180,7 +198,7 @@ def move(
     # Males.
     xm = x[n_f:]
     wm = w[n_f:]
-    dominant = wm > np.median(wm)
+    dominant = wm > median(wm)
     nearest_f = d2[n_f:, :n_f].argmin(axis=1)
     mrows = np.arange(n - n_f)
     vibf = w[nearest_f] * ef[n_f + mrows, nearest_f]
@@ -212,7 +230,7 @@ def dominant_males(w: FloatArray, n_f: int) -> IntArray:
         weight, in increasing order.
     """
     wm = w[n_f:]
-    return np.flatnonzero(wm > np.median(wm)) + n_f
+    return np.flatnonzero(wm > median(wm)) + n_f
 
 
 def mating_sets(u: FloatArray, n_f: int, males: IntArray, radius: float) -> list[IntArray]:

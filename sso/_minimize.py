@@ -491,6 +491,10 @@ def minimize(
             raise TypeError("executor must be a concurrent.futures.Executor")
     if not isinstance(args, tuple):
         args = (args,)
+    if checkpoint is not None:
+        parent = os.path.dirname(os.path.abspath(os.fspath(checkpoint)))
+        if not os.path.isdir(parent):
+            raise ValueError(f"directory of checkpoint {os.fspath(checkpoint)!r} does not exist")
 
     settings = Settings(
         lower=lower,

@@ -68,6 +68,11 @@ def test_weights_huge_costs_do_not_overflow():
     np.testing.assert_allclose(w, [1.0, 0.5, 0.0])
 
 
+@given(arrays(np.float64, st.integers(1, 40), elements=st.floats(-1e6, 1e6)))
+def test_median_equals_numpy(v):
+    assert _core.median(v) == np.median(v)
+
+
 @given(arrays(np.float64, st.integers(2, 30), elements=st.floats(0.0, 1.0)),
        st.integers(1, 29))
 def test_dominant_males_above_median(w, n_f):

@@ -304,6 +304,14 @@ def test_bad_input_raises_before_any_evaluation(bounds, kwargs, match):
     assert calls == []
 
 
+def test_checkpoint_directory_must_exist(tmp_path):
+    calls = []
+    with pytest.raises(ValueError, match="does not exist"):
+        sso.minimize(lambda x: calls.append(x) or 0.0, BOX9,
+                     checkpoint=tmp_path / "missing" / "c.pkl")
+    assert calls == []
+
+
 def test_n_spiders_type_checked():
     with pytest.raises(TypeError):
         sso.minimize(point_sphere, BOX9, n_spiders=2.5)
