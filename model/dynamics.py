@@ -2,7 +2,8 @@
 
 Single source of truth: :func:`kinetic_energy_expr` writes the kinetic energy of the six bars
 (and of the optional end-effector point mass) from the velocities of their centres of mass and
-their angular rates, in the open-chain coordinates ``q = [theta_a_1..3, theta_b_1..3]``. No
+their angular rates, in the open-chain coordinates ``q = [theta_a_1..3, theta_b_1..3]`` (entering
+through their unit vectors, see :class:`JointSpaceDynamics`). No
 gravity (horizontal plane), so the Lagrangian is that kinetic energy. Everything else is obtained
 by differentiating it with CasADi:
 
@@ -33,23 +34,26 @@ from __future__ import annotations
 
 import casadi as ca
 
-from model.kinematics import chain_tips_expr, loop_closure_expr, unit
+from model.kinematics import loop_closure_expr
 from model.parameters import RobotParameters
 
 
-def kinetic_energy_expr(q: ca.SX, qdot: ca.SX, params: RobotParameters) -> ca.SX:
+def kinetic_energy_expr(cos_q: ca.SX, sin_q: ca.SX, qdot: ca.SX, params: RobotParameters) -> ca.SX:
     """Kinetic energy of the three open chains (paper eqs. 19-24) plus the end-effector mass.
 
-    Each bar contributes ``m |v_com|^2 / 2 + J omega^2 / 2`` with the centre-of-mass velocity
-    obtained by differentiating its position (``casadi.jtimes``), not from the paper's
-    alpha/beta/gamma closed form. The end-effector point mass is attached to the mean of the three
-    chain tips, which equals p on the constraint manifold (so the constrained motion does not
-    depend on this choice; only the split of constraint forces would).
+    The angles enter only through their unit vectors ``e(q_k) = (cos q_k, sin q_k)``, so the
+    energy is written on the circle coordinates ``(cos q, sin q)``; the tangent of that embedding
+    is ``d/dt (cos q, sin q) = (-sin q, cos q) qdot``. Each bar contributes
+    ``m |v_com|^2 / 2 + J omega^2 / 2`` with the centre-of-mass velocity obtained by differentiating
+    its position along that tangent (``casadi.jtimes``), not from the paper's alpha/beta/gamma
+    closed form. The end-effector point mass is attached to the mean of the three chain tips,
+    which equals p on the constraint manifold (so the constrained motion does not depend on this
+    choice; only the split of constraint forces would).
 
     Parameters
     ----------
-    q : SX, shape (6, 1)
-        Joint angles ``[theta_a; theta_b]`` in rad.
+    cos_q, sin_q : SX, shape (6, 1)
+        Cosines and sines of the joint angles ``q = [theta_a; theta_b]``.
     qdot : SX, shape (6, 1)
         Joint rates in rad/s.
     params : RobotParameters
@@ -60,31 +64,40 @@ def kinetic_energy_expr(q: ca.SX, qdot: ca.SX, params: RobotParameters) -> ca.SX
     SX, scalar
         Kinetic energy in J.
     """
+    circle = ca.vertcat(cos_q, sin_q)
+    circle_rate = ca.vertcat(-sin_q * qdot, cos_q * qdot)
+
+    def direction(k: int) -> ca.SX:
+        return ca.vertcat(cos_q[k], sin_q[k])
+
     energy = ca.SX(0)
+    tips = []
     for i, base in enumerate(params.base_joints):
-        theta_a = q[i]
-        theta_b = q[3 + i]
-        com_active = ca.DM(base) + params.active_link_com * unit(theta_a)
-        com_passive = (
-            ca.DM(base)
-            + params.active_link_length * unit(theta_a)
-            + params.passive_link_com * unit(theta_b)
-        )
-        velocity_active = ca.jtimes(com_active, q, qdot)
-        velocity_passive = ca.jtimes(com_passive, q, qdot)
+        com_active = ca.DM(base) + params.active_link_com * direction(i)
+        passive_joint = ca.DM(base) + params.active_link_length * direction(i)
+        com_passive = passive_joint + params.passive_link_com * direction(3 + i)
+        tips.append(passive_joint + params.passive_link_length * direction(3 + i))
+        velocity_active = ca.jtimes(com_active, circle, circle_rate)
+        velocity_passive = ca.jtimes(com_passive, circle, circle_rate)
         energy += 0.5 * params.active_link_mass * ca.sumsqr(velocity_active)
         energy += 0.5 * params.active_link_inertia * qdot[i] ** 2
         energy += 0.5 * params.passive_link_mass * ca.sumsqr(velocity_passive)
         energy += 0.5 * params.passive_link_inertia * qdot[3 + i] ** 2
     if params.end_effector_mass > 0.0:
-        tips = chain_tips_expr(q, params)
         mean_tip = (tips[0] + tips[1] + tips[2]) / 3.0
-        energy += 0.5 * params.end_effector_mass * ca.sumsqr(ca.jtimes(mean_tip, q, qdot))
+        velocity_tip = ca.jtimes(mean_tip, circle, circle_rate)
+        energy += 0.5 * params.end_effector_mass * ca.sumsqr(velocity_tip)
     return energy
 
 
 class JointSpaceDynamics:
     """Joint-space Lagrangian terms of the open chains as CasADi SX Functions.
+
+    The ``*_circle`` Functions take the joint angles as their cosines and sines, which lets the
+    reduced model feed them unit vectors computed algebraically from the geometry (no
+    trigonometric calls in the compiled hot path). The others take q and are thin wrappers.
+    Derivatives with respect to q use the chain rule through the circle coordinates:
+    ``d/dq_k = -sin q_k d/dcos q_k + cos q_k d/dsin q_k``.
 
     Parameters
     ----------
@@ -93,14 +106,15 @@ class JointSpaceDynamics:
 
     Attributes
     ----------
-    kinetic_energy : casadi.Function
-        ``(q (6), qdot (6)) -> T`` in J.
-    mass_matrix : casadi.Function
-        ``q -> M_q`` (6x6), kg m^2.
-    bias : casadi.Function
-        ``(q, qdot) -> h`` (6), N m: Coriolis and centrifugal generalised force.
-    coriolis_matrix : casadi.Function
-        ``(q, qdot) -> C_q`` (6x6), kg m^2/s, with ``C_q qdot = h``.
+    kinetic_energy, kinetic_energy_circle : casadi.Function
+        ``(q (6), qdot (6)) -> T`` in J; ``(cos_q, sin_q, qdot) -> T``.
+    mass_matrix, mass_matrix_circle : casadi.Function
+        ``q -> M_q`` (6x6), kg m^2; ``(cos_q, sin_q) -> M_q``.
+    bias, bias_circle : casadi.Function
+        ``(q, qdot) -> h`` (6), N m: Coriolis and centrifugal generalised force;
+        ``(cos_q, sin_q, qdot) -> h``.
+    coriolis_matrix, coriolis_matrix_circle : casadi.Function
+        ``(q, qdot) -> C_q`` (6x6), kg m^2/s, with ``C_q qdot = h``; and the circle form.
     constraint : casadi.Function
         ``q -> Phi`` (4), m.
     constraint_jacobian : casadi.Function
@@ -110,35 +124,75 @@ class JointSpaceDynamics:
     """
 
     def __init__(self, params: RobotParameters) -> None:
-        q = ca.SX.sym("q", 6)
+        cos_q = ca.SX.sym("cos_q", 6)
+        sin_q = ca.SX.sym("sin_q", 6)
         qdot = ca.SX.sym("qdot", 6)
-        energy = kinetic_energy_expr(q, qdot, params)
+        circle = ca.vertcat(cos_q, sin_q)
+        circle_rate = ca.vertcat(-sin_q * qdot, cos_q * qdot)
+        # d(circle)/dq, 12x6: the chain rule from circle coordinates back to angles.
+        circle_per_angle = ca.vertcat(ca.diag(-sin_q), ca.diag(cos_q))
+
+        energy = kinetic_energy_expr(cos_q, sin_q, qdot, params)
         momentum = ca.gradient(energy, qdot)
         mass = ca.hessian(energy, qdot)[0]
+        energy_per_angle = circle_per_angle.T @ ca.gradient(energy, circle)
         # Lagrange: d/dt(dT/dqdot) = M qddot + (d momentum / dq) qdot; bias collects the rest.
-        bias = ca.jtimes(momentum, q, qdot) - ca.gradient(energy, q)
-        mass_times_rate = mass @ qdot
-        rate_jacobian = ca.jacobian(mass_times_rate, q)
-        mass_rate = ca.reshape(ca.jtimes(ca.vec(mass), q, qdot), 6, 6)
+        bias = ca.jtimes(momentum, circle, circle_rate) - energy_per_angle
+        rate_jacobian = ca.jacobian(mass @ qdot, circle) @ circle_per_angle
+        mass_rate = ca.reshape(ca.jtimes(ca.vec(mass), circle, circle_rate), 6, 6)
         coriolis = 0.5 * (mass_rate + rate_jacobian - rate_jacobian.T)
+
+        names = ["cos_q", "sin_q"]
+        self.kinetic_energy_circle = ca.Function(
+            "joint_kinetic_energy_circle", [cos_q, sin_q, qdot], [energy], [*names, "qdot"], ["T"]
+        )
+        self.mass_matrix_circle = ca.Function(
+            "joint_mass_matrix_circle", [cos_q, sin_q], [mass], names, ["M_q"]
+        )
+        self.bias_circle = ca.Function(
+            "joint_bias_circle", [cos_q, sin_q, qdot], [bias], [*names, "qdot"], ["h"]
+        )
+        self.coriolis_matrix_circle = ca.Function(
+            "joint_coriolis_matrix_circle",
+            [cos_q, sin_q, qdot],
+            [coriolis],
+            [*names, "qdot"],
+            ["C_q"],
+        )
+
+        q = ca.SX.sym("q", 6)
+        qd = ca.SX.sym("qdot", 6)
+        cq = ca.cos(q)
+        sq = ca.sin(q)
+        self.kinetic_energy = ca.Function(
+            "joint_kinetic_energy",
+            [q, qd],
+            [self.kinetic_energy_circle(cq, sq, qd)],
+            ["q", "qdot"],
+            ["T"],
+        )
+        self.mass_matrix = ca.Function(
+            "joint_mass_matrix", [q], [self.mass_matrix_circle(cq, sq)], ["q"], ["M_q"]
+        )
+        self.bias = ca.Function(
+            "joint_bias", [q, qd], [self.bias_circle(cq, sq, qd)], ["q", "qdot"], ["h"]
+        )
+        self.coriolis_matrix = ca.Function(
+            "joint_coriolis_matrix",
+            [q, qd],
+            [self.coriolis_matrix_circle(cq, sq, qd)],
+            ["q", "qdot"],
+            ["C_q"],
+        )
         phi = loop_closure_expr(q, params)
         phi_q = ca.jacobian(phi, q)
-        drift = ca.jtimes(phi_q @ qdot, q, qdot)
-
-        self.kinetic_energy = ca.Function(
-            "joint_kinetic_energy", [q, qdot], [energy], ["q", "qdot"], ["T"]
-        )
-        self.mass_matrix = ca.Function("joint_mass_matrix", [q], [mass], ["q"], ["M_q"])
-        self.bias = ca.Function("joint_bias", [q, qdot], [bias], ["q", "qdot"], ["h"])
-        self.coriolis_matrix = ca.Function(
-            "joint_coriolis_matrix", [q, qdot], [coriolis], ["q", "qdot"], ["C_q"]
-        )
+        drift = ca.jtimes(phi_q @ qd, q, qd)
         self.constraint = ca.Function("loop_closure", [q], [phi], ["q"], ["Phi"])
         self.constraint_jacobian = ca.Function(
             "loop_closure_jacobian", [q], [phi_q], ["q"], ["Phi_q"]
         )
         self.constraint_drift = ca.Function(
-            "loop_closure_drift", [q, qdot], [drift], ["q", "qdot"], ["drift"]
+            "loop_closure_drift", [q, qd], [drift], ["q", "qdot"], ["drift"]
         )
 
 

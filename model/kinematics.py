@@ -89,6 +89,56 @@ def inverse_kinematics_expr(
     return ca.vertcat(*theta_a), ca.vertcat(*theta_b)
 
 
+def joint_directions_expr(
+    p: ca.SX, params: RobotParameters, branch: tuple[int, int, int]
+) -> tuple[ca.SX, ca.SX]:
+    """Cosines and sines of the IK joint angles, computed without trigonometric functions.
+
+    Same geometry as :func:`inverse_kinematics_expr`: ``e(theta_a) = R(sigma alpha_A) u`` and
+    ``e(theta_b) = R(-sigma alpha_C) u`` with ``u = (p - A) / d`` and R a rotation, where
+    ``cos alpha`` comes from the law of cosines and ``sin alpha = sqrt(1 - cos^2 alpha) >= 0``.
+    Compiled dynamics use these instead of ``cos(atan2(.) + acos(.))``, which saves 18
+    transcendental calls per evaluation.
+
+    Parameters
+    ----------
+    p : SX, shape (2, 1)
+        End-effector position in m.
+    params : RobotParameters
+        Geometry.
+    branch : tuple of three ints in {+1, -1}
+        Elbow sign per chain.
+
+    Returns
+    -------
+    cos_q, sin_q : SX, shape (6, 1)
+        ``cos`` and ``sin`` of ``q = [theta_a; theta_b]``; NaN where out of reach.
+    """
+    length_a = params.active_link_length
+    length_b = params.passive_link_length
+    cos_a, sin_a, cos_b, sin_b = [], [], [], []
+    for (base_x, base_y), sigma in zip(params.base_joints, branch, strict=True):
+        dx = p[0] - base_x
+        dy = p[1] - base_y
+        distance_sq = dx * dx + dy * dy
+        distance = ca.sqrt(distance_sq)
+        ux = dx / distance
+        uy = dy / distance
+        if length_a == length_b:
+            cos_at_a = distance / (2.0 * length_a)
+            cos_at_c = cos_at_a
+        else:
+            cos_at_a = (length_a**2 + distance_sq - length_b**2) / (2.0 * length_a * distance)
+            cos_at_c = (length_b**2 + distance_sq - length_a**2) / (2.0 * length_b * distance)
+        sin_at_a = sigma * ca.sqrt(1.0 - cos_at_a * cos_at_a)
+        sin_at_c = sigma * ca.sqrt(1.0 - cos_at_c * cos_at_c)
+        cos_a.append(cos_at_a * ux - sin_at_a * uy)
+        sin_a.append(sin_at_a * ux + cos_at_a * uy)
+        cos_b.append(cos_at_c * ux + sin_at_c * uy)
+        sin_b.append(cos_at_c * uy - sin_at_c * ux)
+    return ca.vertcat(*cos_a, *cos_b), ca.vertcat(*sin_a, *sin_b)
+
+
 def passive_joints_expr(theta_a: ca.SX, params: RobotParameters) -> list[ca.SX]:
     """Positions of the passive joints B_i (paper eq. 5).
 

@@ -26,10 +26,27 @@ from model.dynamics import (
 from model.kinematics import (
     forward_kinematics_expr,
     inverse_kinematics_expr,
+    joint_directions_expr,
     loop_closure_expr,
     singularity_margin_expr,
 )
 from model.parameters import ALL_BRANCHES, RobotParameters
+
+
+def _sx_function(
+    name: str,
+    inputs: list[ca.SX],
+    outputs: list[ca.SX],
+    input_names: list[str],
+    output_names: list[str],
+) -> ca.Function:
+    """Build a named SX Function after common-subexpression elimination.
+
+    Differentiating the kinetic energy and the inverse kinematics repeats identical subtrees
+    (the same sin/cos of a joint angle appears in many derivative terms); ``casadi.cse`` merges
+    them, which cut the forward dynamics from 72 to 12 trigonometric calls.
+    """
+    return ca.Function(name, inputs, ca.cse(outputs), input_names, output_names)
 
 
 class WorkspaceError(ValueError):
@@ -59,15 +76,18 @@ class _ReducedSymbols:
         self.w_dot = ca.reshape(ca.jtimes(ca.vec(self.w), self.p, self.v), 6, 2)
         self.qddot = self.w @ self.a + self.w_dot_v
 
-        mass_q = joint.mass_matrix(self.q)
+        # The joint-space terms only need cos q and sin q: take them from the geometry, so the
+        # dynamics contain no trigonometric calls (W's derivatives of atan2/acos are algebraic).
+        cos_q, sin_q = joint_directions_expr(self.p, params, params.branch)
+        mass_q = joint.mass_matrix_circle(cos_q, sin_q)
         self.mass = self.w.T @ mass_q @ self.w
         # W^T (M_q Wdot v + h): the reduced Coriolis/centrifugal force C(p, v) v, in N.
-        self.bias = self.w.T @ (mass_q @ self.w_dot_v + joint.bias(self.q, self.qdot))
+        self.bias = self.w.T @ (mass_q @ self.w_dot_v + joint.bias_circle(cos_q, sin_q, self.qdot))
         self.coriolis = (
             self.w.T @ mass_q @ self.w_dot
-            + self.w.T @ joint.coriolis_matrix(self.q, self.qdot) @ self.w
+            + self.w.T @ joint.coriolis_matrix_circle(cos_q, sin_q, self.qdot) @ self.w
         )
-        self.kinetic_energy = joint.kinetic_energy(self.q, self.qdot)
+        self.kinetic_energy = joint.kinetic_energy_circle(cos_q, sin_q, self.qdot)
 
         theta_a_dot = self.qdot[0:3]
         active_force = generalised_force_expr(self.tau, theta_a_dot, params)[0:3]
@@ -142,7 +162,7 @@ class Robot3RRR:
     def forward_kinematics(self) -> ca.Function:
         """``theta_a (3, rad) -> p (2, m)``: closed-form FK (paper eqs. 13-15)."""
         theta_a = ca.SX.sym("theta_a", 3)
-        return ca.Function(
+        return _sx_function(
             "forward_kinematics",
             [theta_a],
             [forward_kinematics_expr(theta_a, self.params)],
@@ -174,7 +194,7 @@ class Robot3RRR:
             p = ca.SX.sym("p", 2)
             theta_a, theta_b = inverse_kinematics_expr(p, self.params, branch)
             suffix = "".join("p" if sign > 0 else "m" for sign in branch)
-            cache[branch] = ca.Function(
+            cache[branch] = _sx_function(
                 f"inverse_kinematics_{suffix}",
                 [p],
                 [theta_a, theta_b],
@@ -187,7 +207,7 @@ class Robot3RRR:
     def jacobians(self) -> ca.Function:
         """``p -> J_a (3x2), J_b (3x2)`` in rad/m with theta_dot = J p_dot."""
         r = self._reduced
-        return ca.Function(
+        return _sx_function(
             "jacobians", [r.p], [r.jacobian_active, r.jacobian_passive], ["p"], ["J_a", "J_b"]
         )
 
@@ -195,7 +215,7 @@ class Robot3RRR:
     def joint_velocities(self) -> ca.Function:
         """``(p (2, m), v (2, m/s)) -> theta_a_dot, theta_b_dot`` (3 each, rad/s)."""
         r = self._reduced
-        return ca.Function(
+        return _sx_function(
             "joint_velocities",
             [r.p, r.v],
             [r.qdot[0:3], r.qdot[3:6]],
@@ -207,7 +227,7 @@ class Robot3RRR:
     def joint_accelerations(self) -> ca.Function:
         """``(p, v, a (2, m/s^2)) -> theta_a_ddot, theta_b_ddot`` (3 each, rad/s^2)."""
         r = self._reduced
-        return ca.Function(
+        return _sx_function(
             "joint_accelerations",
             [r.p, r.v, r.a],
             [r.qddot[0:3], r.qddot[3:6]],
@@ -220,7 +240,7 @@ class Robot3RRR:
         """``p -> sin_margin, cond_Ja``: min_i |sin(theta_b_i - theta_a_i)| and cond(J_a)."""
         r = self._reduced
         sin_margin, cond_ja = singularity_margin_expr(r.theta_a, r.theta_b, r.jacobian_active)
-        return ca.Function(
+        return _sx_function(
             "singularity_margin", [r.p], [sin_margin, cond_ja], ["p"], ["sin_margin", "cond_Ja"]
         )
 
@@ -228,26 +248,28 @@ class Robot3RRR:
     def loop_closure(self) -> ca.Function:
         """``q (6, rad) -> Phi (4, m)``: ``[C_1 - C_2; C_1 - C_3]``, zero on a closed robot."""
         q = ca.SX.sym("q", 6)
-        return ca.Function("loop_closure", [q], [loop_closure_expr(q, self.params)], ["q"], ["Phi"])
+        return _sx_function(
+            "loop_closure", [q], [loop_closure_expr(q, self.params)], ["q"], ["Phi"]
+        )
 
     # ------------------------------------------------------------------ reduced dynamics
     @cached_property
     def mass_matrix(self) -> ca.Function:
         """``p -> M (2x2, kg)``: task-space mass matrix W^T M_q W (symmetric positive definite)."""
         r = self._reduced
-        return ca.Function("mass_matrix", [r.p], [r.mass], ["p"], ["M"])
+        return _sx_function("mass_matrix", [r.p], [r.mass], ["p"], ["M"])
 
     @cached_property
     def coriolis_matrix(self) -> ca.Function:
         """``(p, v) -> C (2x2, kg/s)`` with dM/dt - 2C skew-symmetric (Christoffel form)."""
         r = self._reduced
-        return ca.Function("coriolis_matrix", [r.p, r.v], [r.coriolis], ["p", "v"], ["C"])
+        return _sx_function("coriolis_matrix", [r.p, r.v], [r.coriolis], ["p", "v"], ["C"])
 
     @cached_property
     def kinetic_energy(self) -> ca.Function:
         """``(p, v) -> T (J)``: kinetic energy of the closed robot."""
         r = self._reduced
-        return ca.Function("kinetic_energy", [r.p, r.v], [r.kinetic_energy], ["p", "v"], ["T"])
+        return _sx_function("kinetic_energy", [r.p, r.v], [r.kinetic_energy], ["p", "v"], ["T"])
 
     @cached_property
     def forward_dynamics(self) -> ca.Function:
@@ -256,7 +278,7 @@ class Robot3RRR:
         Solves ``M(p) a + C(p, v) v = J_a^T (tau - f theta_a_dot)`` by Cramer's rule.
         """
         r = self._reduced
-        return ca.Function(
+        return _sx_function(
             "forward_dynamics", [r.p, r.v, r.tau], [r.acceleration], ["p", "v", "tau"], ["a"]
         )
 
@@ -266,7 +288,7 @@ class Robot3RRR:
         x = ca.SX.sym("x", 4)
         tau = ca.SX.sym("tau", 3)
         acceleration = self.forward_dynamics(x[0:2], x[2:4], tau)
-        return ca.Function(
+        return _sx_function(
             "state_derivative",
             [x, tau],
             [ca.vertcat(x[2:4], acceleration)],
@@ -301,7 +323,7 @@ class Robot3RRR:
             + friction_torque
             + preload * null_direction
         )
-        return ca.Function(
+        return _sx_function(
             "inverse_dynamics",
             [r.p, r.v, r.a, preload],
             [tau],
@@ -320,7 +342,7 @@ class Robot3RRR:
         qdot = ca.SX.sym("qdot", 6)
         tau = ca.SX.sym("tau", 3)
         qddot, multipliers = constrained_dynamics_expr(q, qdot, tau, self.joint_space, self.params)
-        return ca.Function(
+        return _sx_function(
             "constrained_dynamics",
             [q, qdot, tau],
             [qddot, multipliers],

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from model import ALL_BRANCHES, Robot3RRR, RobotParameters, WorkspaceError
 from model import reference_numpy as ref
+from model.kinematics import joint_directions_expr
 
 ROBOT = Robot3RRR()
 # A robot with unequal links and another branch, so the L_a != L_b formulas are exercised too.
@@ -163,6 +164,37 @@ def test_joint_accelerations_are_time_derivatives_of_joint_velocities(p, v, a):
     numeric = (rates_at(step) - rates_at(-step)) / (2 * step)
     symbolic = np.concatenate([as_vector(x) for x in ROBOT.joint_accelerations(p, v, a)])
     np.testing.assert_allclose(symbolic, numeric, rtol=1e-6, atol=1e-6)
+
+
+@SETTINGS
+@given(p=points, v=velocities, a=velocities)
+def test_joint_accelerations_are_second_derivatives_of_position_ik(p, v, a):
+    assume(margin_on(ROBOT, p, ROBOT.params.branch) > 0.1)
+    step = 1e-4
+
+    def angles_at(t: float) -> np.ndarray:
+        position = p + v * t + 0.5 * a * t * t
+        return np.concatenate([as_vector(x) for x in ROBOT.inverse_kinematics(position)])
+
+    numeric = (angles_at(step) - 2 * angles_at(0.0) + angles_at(-step)) / step**2
+    symbolic = np.concatenate([as_vector(x) for x in ROBOT.joint_accelerations(p, v, a)])
+    np.testing.assert_allclose(symbolic, numeric, rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.parametrize("robot", [ROBOT, UNEQUAL], ids=["equal", "unequal"])
+def test_algebraic_joint_directions_equal_cos_sin_of_ik_angles(robot):
+    p_sym = ca.SX.sym("p", 2)
+    rng = np.random.default_rng(3)
+    for branch in robot.branches:
+        cos_q, sin_q = joint_directions_expr(p_sym, robot.params, branch)
+        directions = ca.Function("directions", [p_sym], [cos_q, sin_q])
+        for p in CENTRE + rng.uniform(-0.1, 0.1, (5, 2)):
+            if not margin_on(robot, p, branch) > 1e-3:
+                continue
+            q = np.concatenate([as_vector(x) for x in robot.inverse_kinematics_on(branch)(p)])
+            cos_value, sin_value = (as_vector(x) for x in directions(p))
+            np.testing.assert_allclose(cos_value, np.cos(q), atol=1e-13)
+            np.testing.assert_allclose(sin_value, np.sin(q), atol=1e-13)
 
 
 def test_velocity_ik_is_jacobian_times_velocity():
