@@ -37,6 +37,9 @@ __all__ = [
 #: The seven linguistic labels, from most negative to most positive.
 LABELS: tuple[str, ...] = ("NB", "NM", "NS", "Z", "PS", "PM", "PB")
 
+#: Rounding slack allowed when checking that a lower MF is below its upper MF.
+_FOU_TOLERANCE = 1e-12
+
 #: The normalised universe of discourse of every variable (dimensionless).
 UNIVERSE: tuple[float, float] = (-1.0, 1.0)
 
@@ -313,7 +316,7 @@ class IT2Partition:
         Upper membership functions.
     lower : tuple of Triangle, length n
         Lower membership functions; each must lie at or below its upper one on the whole
-        universe [-1, 1].
+        universe [-1, 1] (up to a rounding tolerance of 1e-12).
 
     Raises
     ------
@@ -344,7 +347,7 @@ class IT2Partition:
             pts.update(p for t in (up, lo) for p in t.breakpoints())
             pts = [p for p in sorted(pts) if UNIVERSE[0] <= p <= UNIVERSE[1]]
             for p in pts:
-                if float(lo(p)) > float(up(p)):
+                if float(lo(p)) > float(up(p)) + _FOU_TOLERANCE:
                     raise ValueError(
                         f"lower membership function of {label!r} is above its upper one at "
                         f"x = {p:g} ({float(lo(p)):g} > {float(up(p)):g})"
