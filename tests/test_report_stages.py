@@ -11,7 +11,9 @@ import argparse
 import base64
 import json
 import re
+import shutil
 import sys
+import tempfile
 import types
 from pathlib import Path
 
@@ -146,12 +148,20 @@ def fuzzy_api():
 
 
 @pytest.fixture(scope="module")
-def build(tmp_path_factory, fuzzy_api) -> Path:
-    """A synthetic build folder on which figures and tables have run."""
-    root = write_synthetic_build(tmp_path_factory.mktemp("build"))
-    figures.build_figures(root)
-    tables.build_results(root, controllers=fuzzy_api)
-    return root
+def build(fuzzy_api):
+    """A synthetic build folder on which figures and tables have run.
+
+    A private temporary folder rather than ``tmp_path``: concurrent pytest runs on one
+    machine prune each other's old basetemp folders.
+    """
+    root = Path(tempfile.mkdtemp(prefix="it2rrr-report-synthetic-"))
+    try:
+        write_synthetic_build(root)
+        figures.build_figures(root)
+        tables.build_results(root, controllers=fuzzy_api)
+        yield root
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
 
 
 @pytest.fixture(scope="module")

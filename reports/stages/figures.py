@@ -84,7 +84,7 @@ def _time(inputs: BuildInputs, controller: str, case: str) -> np.ndarray:
 def _legend(fig: Figure, ax: plt.Axes) -> None:
     handles, labels = ax.get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="upper right", ncol=len(labels), fontsize=8,
+        fig.legend(handles, labels, loc="outside upper right", ncol=len(labels), fontsize=8,
                    frameon=False)
 
 
@@ -264,26 +264,19 @@ def draw_membership(inputs: BuildInputs) -> Figure:
 
 def draw_surfaces(inputs: BuildInputs) -> Figure:
     """Draw the control surfaces FLC(e, de) of T1 and IT2 and their difference."""
-    from fuzzy.plots import plot_control_surface
+    from fuzzy.plots import plot_control_surface, plot_surface_difference
 
     del inputs
     ctrl = _controllers()
-    fig = plt.figure(figsize=(13.0, 4.2), layout="constrained")
+    fig = plt.figure(figsize=(15.0, 4.6), layout="constrained")
     for i, c in enumerate(CONTROLLERS):
-        ax = fig.add_subplot(1, 3, i + 1)
+        ax = fig.add_subplot(1, 3, i + 1, projection="3d")
         plot_control_surface(ctrl[c], ax=ax, n=41)
-        ax.set_title(f"{_label(c)} control surface u(e, de)")
+        ax.set_title(f"{_label(c)} control surface u(e, de) (normalised)")
+        ax.view_init(elev=28, azim=-135)
     ax = fig.add_subplot(1, 3, 3)
-    grid = np.linspace(-1.0, 1.0, 41)
-    e, de = np.meshgrid(grid, grid)
-    diff = np.asarray(ctrl["it2"](e, de), dtype=float) - np.asarray(ctrl["t1"](e, de),
-                                                                       dtype=float)
-    lim = max(float(np.nanmax(np.abs(diff))), 1e-12)
-    mesh = ax.pcolormesh(e, de, diff, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
-    fig.colorbar(mesh, ax=ax, label="u_IT2 - u_T1 (-)")
-    ax.set_xlabel("scaled error e (-)")
-    ax.set_ylabel("scaled error rate de (-)")
-    ax.set_title("IT2 minus T1")
+    plot_surface_difference(ctrl["t1"], ctrl["it2"], ax=ax, n=41)
+    ax.set_title("IT2 minus T1 (normalised)")
     return fig
 
 

@@ -175,6 +175,12 @@ def evidence_lines(results: dict[str, Any], claim: dict[str, Any]) -> list[str]:
         f"Slope of the normalised surface at the origin, dFLC/de: T1 {fmt(t1[0]['flc_slope_e'])}"
         f", IT2 {fmt(it2[0]['flc_slope_e'])}.",
     ]
+    s1, s2 = abs(t1[0]["flc_slope_e"]), abs(it2[0]["flc_slope_e"])
+    if s2 < s1:
+        lines.append(f"The IT2 surface is flatter at the origin than the T1 surface "
+                     f"(|slope| {fmt(s2)} vs {fmt(s1)}): with equal gains the IT2 loop would be "
+                     f"{fmt(s1 / s2, 3)} times softer near zero error, so it must be tuned "
+                     "with larger gains to track as tightly.")
     stiffer = [j + 1 for j, (a, b) in enumerate(kp) if a > b]
     if stiffer and not claim["holds"] and claim["id"] != "torque":
         lines.append(f"On joint(s) {stiffer} the tuned T1 loop is stiffer near zero error than "
@@ -227,9 +233,9 @@ def assumptions_html(results: dict[str, Any]) -> str:
         ("Trajectory, timing and start pose (" + a["config_file"] + ")", a["trajectory"]),
         ("Control loop and integrator", {**a["loop"], "integrator": a["integrator"]}),
         ("Disturbance", a["disturbance"]),
-        ("Fuzzy controllers (membership functions, K, type reduction)",
-         {**{LABELS[c]: v for c, v in a["controllers"].items()}, "sets": a["controller_sets"],
-          "error sign": a["error_sign"]}),
+        *((f"Fuzzy controller {LABELS[c]} (membership functions of e, de, u; rule table; "
+           "K output points; type reduction)", v) for c, v in a["controllers"].items()),
+        ("Sign convention", {"error sign": a["error_sign"]}),
         ("Tuning: cost function, budget, seed (configured)", a["tuning"]),
         ("Tuning: as run", a["tuning_used"]),
     ]

@@ -42,7 +42,7 @@ RAD_TO_DEG = 180.0 / math.pi
 #: Relative tolerance (of the bound range) within which a tuned gain "sits on a bound".
 BOUND_TOL = 1e-3
 #: Step of the central difference for the slopes of the fuzzy surface at the origin.
-SLOPE_STEP = 1e-4
+SLOPE_STEP = 1e-5
 #: Printed and recomputed improvements further apart than this (percentage points) are flagged.
 IMPROVEMENT_TOL_PP = 0.05
 
@@ -78,6 +78,14 @@ def table(table_id: str, title: str, columns: list[dict[str, Any]], rows: list[d
 
 def _is_true(values: Sequence[bool | None]) -> bool:
     return all(v is True for v in values)
+
+
+def num(value: Any) -> float:
+    """Return ``value`` as a float, NaN for None (JSON null) or anything non-numeric."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def _finite(*values: float) -> bool:
@@ -147,7 +155,7 @@ def gains_table(number: int, paper: dict[str, Any], inputs: BuildInputs, control
                col("paper", "Paper", "as printed (none)"), col("ours", "Ours", "see unit_ours"),
                col("unit_ours", "Our unit", None), col("on_bound", "On SSO bound", None)]
     notes = [f"Our gains: SSO on Case I, cost {tune.get('cost_name')} = "
-             f"{tune.get('cost', math.nan) * M_TO_MM:.4g} mm, seed {tune.get('seed')}.",
+             f"{num(tune.get('cost')) * M_TO_MM:.4g} mm, seed {tune.get('seed')}.",
              "The FLC inputs are K_p e and K_d de with e in rad and de in rad/s, so we read "
              "K_p in 1/rad, K_d in s/rad and K_o in N m; the paper prints no units.",
              f"'On SSO bound': within {BOUND_TOL:g} x (upper - lower) of a bound "
@@ -272,7 +280,7 @@ def tuning_table(inputs: BuildInputs) -> dict[str, Any]:
     rows = []
     for c in CONTROLLERS:
         t = inputs.tune[c]
-        rows.append({"controller": LABELS[c], "cost": t.get("cost", math.nan) * M_TO_MM,
+        rows.append({"controller": LABELS[c], "cost": num(t.get("cost")) * M_TO_MM,
                      "cost_name": t.get("cost_name"), "nfev": t.get("nfev"),
                      "nit": t.get("nit"), "n_failed": t.get("n_failed"), "seed": t.get("seed"),
                      "wall_time_s": t.get("wall_time_s")})
@@ -509,12 +517,29 @@ def _jsonable_fields(obj: Any) -> dict[str, Any]:
             and isinstance(v, int | float | str | tuple | list | bool)}
 
 
+def _sets_summary(sets: Sequence[dict[str, float]]) -> dict[str, list[float]]:
+    return {"peaks": [round(t["peak"], 6) for t in sets],
+            "half_widths": [round(t["peak"] - t["left"], 6) for t in sets],
+            "heights": [t["height"] for t in sets]}
+
+
 def _controller_description(controller: Any) -> dict[str, Any]:
-    desc = {"class": type(controller).__name__}
-    for name in ("n_points", "K", "type_reducer", "reducer", "universe", "centres",
-                 "half_width", "lower_half_width", "lower_height"):
-        if hasattr(controller, name) and not callable(getattr(controller, name)):
-            desc[name] = getattr(controller, name)
+    """Summarise a fuzzy controller's settings (sets, rule table, K, type reducer)."""
+    desc: dict[str, Any] = {"class": type(controller).__name__}
+    settings = getattr(controller, "settings", None)
+    if not dataclasses.is_dataclass(settings):
+        return desc
+    for name, value in dataclasses.asdict(settings).items():
+        if isinstance(value, dict) and "labels" in value:
+            part = {"labels": list(value["labels"])}
+            for kind in ("sets", "upper", "lower"):
+                if kind in value:
+                    part[kind] = _sets_summary(value[kind])
+            desc[name] = part
+        elif name == "rule_table":
+            desc[name] = [" ".join(row) for row in value]
+        else:
+            desc[name] = value
     return desc
 
 
@@ -541,8 +566,6 @@ def assumptions(inputs: BuildInputs, controllers: dict[str, Any]) -> dict[str, A
                             "cost_name": inputs.tune[c].get("cost_name"),
                             "settings": inputs.tune[c].get("settings")} for c in CONTROLLERS},
         "controllers": {c: _controller_description(controllers[c]) for c in CONTROLLERS},
-        "controller_sets": "centres -1..1 step 1/3; T1 and IT2 upper: half-width 1/3, height 1; "
-                           "IT2 lower: half-width 0.2, height 0.8 (fuzzy.sets defaults)",
         "error_sign": "the FLC is fed measured - desired (Table 1's convention)",
     }
 

@@ -1,0 +1,101 @@
+# The report pipeline, included by the top Makefile (which defines VENV, PY and STAMP first).
+#
+#   make report            full pipeline into reports/build (the paper's 30 x 30 SSO budget)
+#   make report QUICK=1    same pipeline, small SSO budget, into reports/build/quick
+#   make report BUILD=DIR  any build folder
+#   make screenshot        headless-Chromium screenshot of DIR/index.html (installs chromium)
+#
+# Dependency graph (every node a real file, written atomically by its stage, the file
+# written last being the target so that an interrupted stage is simply rerun):
+#
+#   sources of model/ fuzzy/ sso/, reports/scenarios.{py,toml}, reports/stages/tune.py
+#     -> DIR/tune_{t1,it2}.json (+ tune_*_history.npz)
+#   DIR/tune_C.json + model/ fuzzy/ scenarios + reports/stages/simulate.py
+#     -> DIR/sim_C_case{I,II}.json (+ .npz)                   for C in t1, it2
+#   sims + tunes + reports/stages/{figures,provenance}.py + paper_data.json + fuzzy/
+#     -> DIR/figures/manifest.json (+ *.png)
+#   sims + tunes + manifest + reports/stages/{tables,provenance}.py + paper_data.json
+#     + fuzzy/ + scenarios + model/parameters.py
+#     -> DIR/results.json
+#   results.json + manifest + reports/report.ipynb + reports/stages/render.py
+#     + reports/templates/*
+#     -> DIR/index.html
+#
+# The virtualenv ($(STAMP)) is an order-only prerequisite: it is built when missing, but
+# reinstalling it (pyproject.toml touched) does not by itself retune anything.
+
+QUICK ?= 0
+ifeq ($(QUICK),1)
+BUILD ?= reports/build/quick
+TUNE_FLAGS := --quick
+else
+BUILD ?= reports/build
+TUNE_FLAGS :=
+endif
+
+IT2RRR := $(VENV)/bin/it2rrr
+REPORT_CONTROLLERS := t1 it2
+REPORT_CASES := I II
+
+REPORT_MODEL_SRC := $(wildcard model/*.py)
+REPORT_FUZZY_SRC := $(wildcard fuzzy/*.py)
+REPORT_SSO_SRC := $(wildcard sso/*.py)
+REPORT_SCENARIO_SRC := reports/scenarios.py reports/scenarios.toml
+REPORT_COMMON_SRC := reports/stages/provenance.py reports/paper_data.json
+
+TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_SCENARIO_SRC) \
+	reports/stages/tune.py
+SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SCENARIO_SRC) reports/stages/simulate.py
+FIGURES_DEPS := reports/stages/figures.py $(REPORT_COMMON_SRC) $(REPORT_FUZZY_SRC) \
+	$(REPORT_SCENARIO_SRC)
+TABLES_DEPS := reports/stages/tables.py $(REPORT_COMMON_SRC) $(REPORT_FUZZY_SRC) \
+	$(REPORT_SCENARIO_SRC) model/parameters.py
+RENDER_DEPS := reports/stages/render.py reports/report.ipynb $(wildcard reports/templates/*)
+
+REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
+REPORT_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/sim_$(c)_case$(k).json))
+REPORT_MANIFEST := $(BUILD)/figures/manifest.json
+REPORT_RESULTS := $(BUILD)/results.json
+REPORT_HTML := $(BUILD)/index.html
+
+.PHONY: report screenshot
+
+report: $(REPORT_HTML)
+
+# tune writes tune_C_history.npz first and tune_C.json last.
+$(BUILD)/tune_%.json: $(TUNE_DEPS) | $(STAMP)
+	$(IT2RRR) tune --controller $* --out $@ $(TUNE_FLAGS)
+
+# simulate writes sim_C_caseK.npz first and the .json beside it last. An infeasible run is
+# an outcome the report shows (with its reason), so it does not stop the pipeline.
+define REPORT_SIM_RULE
+$(BUILD)/sim_$(1)_case%.json: $(BUILD)/tune_$(1).json $(SIM_DEPS) | $(STAMP)
+	$(IT2RRR) simulate --controller $(1) --case $$* --gains-from $$< \
+		--out $$(@:.json=.npz) --allow-infeasible
+endef
+$(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_SIM_RULE,$(c))))
+
+$(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(FIGURES_DEPS) | $(STAMP)
+	$(IT2RRR) figures --build $(BUILD)
+
+$(REPORT_RESULTS): $(REPORT_SIMS) $(REPORT_TUNES) $(REPORT_MANIFEST) $(TABLES_DEPS) | $(STAMP)
+	$(IT2RRR) tables --build $(BUILD)
+
+$(REPORT_HTML): $(REPORT_RESULTS) $(REPORT_MANIFEST) $(RENDER_DEPS) | $(STAMP)
+	$(IT2RRR) render --build $(BUILD)
+
+# A look at the page as a reader sees it. Installs Debian's chromium when missing (this
+# target only; never part of make test).
+CHROMIUM ?= chromium
+screenshot: $(BUILD)/screenshot.png
+
+$(BUILD)/screenshot.png: $(REPORT_HTML)
+	@command -v $(CHROMIUM) >/dev/null 2>&1 || { apt-get update && apt-get install -y chromium; }
+	@profile=$$(mktemp -d) && \
+	$(CHROMIUM) --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+		--disable-background-networking --disable-component-update --disable-sync \
+		--hide-scrollbars --user-data-dir=$$profile --window-size=1280,4000 \
+		--screenshot=$(abspath $@).tmp.png file://$(abspath $<); \
+	status=$$?; rm -rf $$profile; \
+	test $$status -eq 0 && test -s $(abspath $@).tmp.png && mv -f $(abspath $@).tmp.png $(abspath $@)
+	@echo "screenshot: $@"

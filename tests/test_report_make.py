@@ -1,0 +1,86 @@
+"""End to end: ``make report QUICK=1`` into a temporary build folder, then incrementality.
+
+This is the one slow report test (it tunes both controllers on the quick SSO budget,
+simulates both cases, draws, tabulates and renders). It runs the real pipeline, so its
+numbers are real; they live only in pytest's tmp folder.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+VENV_STAMP = ".venv/.installed"
+
+pytestmark = [
+    pytest.mark.skipif(shutil.which("make") is None, reason="needs make"),
+    pytest.mark.skipif(not (REPO / VENV_STAMP).exists(), reason="needs the project's .venv"),
+]
+
+
+def _make(*args: str, timeout: float = 900) -> subprocess.CompletedProcess:
+    # -o: use the virtualenv as it is (this test already runs inside it); never reinstall.
+    return subprocess.run(["make", "--no-print-directory", "-o", VENV_STAMP, *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def quick_build():
+    if importlib.util.find_spec("reports.stages.tune") is None:
+        pytest.xfail("it2rrr tune is not available yet")
+    # A private folder, not pytest's tmp_path: concurrent pytest runs on the same machine
+    # prune each other's old basetemp folders, which would pull the build from under make.
+    build = Path(tempfile.mkdtemp(prefix="it2rrr-report-quick-"))
+    try:
+        done = _make("report", "QUICK=1", f"BUILD={build}")
+        assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
+        yield build
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+
+
+def test_make_report_quick_builds_everything(quick_build):
+    for name in ("tune_t1.json", "tune_it2.json", "tune_t1_history.npz", "results.json",
+                 "figures/manifest.json", "index.html",
+                 *(f"sim_{c}_case{k}.{ext}" for c in ("t1", "it2") for k in ("I", "II")
+                   for ext in ("npz", "json"))):
+        assert (quick_build / name).exists(), name
+    results = json.loads((quick_build / "results.json").read_text())
+    for key in ("table2", "table3", "table4", "table5", "table6", "table7", "table8"):
+        assert results["tables"][key]["rows"]
+    assert len(results["claims"]) == 6
+    assert all(isinstance(c["holds"], bool) for c in results["claims"])
+    assert results["tables"]["table2"]["reduced_budget"] is True
+    html = (quick_build / "index.html").read_text()
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", html)
+    manifest = json.loads((quick_build / "figures" / "manifest.json").read_text())
+    for entry in manifest["figures"]:
+        assert f"id='fig-{entry['id']}'" in html or f'id="fig-{entry["id"]}"' in html
+    for key in results["tables"]:
+        assert f'id="table-{key}"' in html or f"id='table-{key}'" in html
+
+
+def test_second_make_report_does_nothing(quick_build):
+    question = _make("-q", "report", "QUICK=1", f"BUILD={quick_build}")
+    assert question.returncode == 0, question.stdout + question.stderr
+
+
+def test_changed_input_reruns_only_what_depends_on_it(quick_build):
+    (quick_build / "sim_it2_caseII.json").touch()
+    plan = _make("-n", "report", "QUICK=1", f"BUILD={quick_build}").stdout
+    assert "it2rrr figures" in plan and "it2rrr tables" in plan and "it2rrr render" in plan
+    assert "it2rrr tune" not in plan and "it2rrr simulate" not in plan
+    redo = _make("report", "QUICK=1", f"BUILD={quick_build}")
+    assert redo.returncode == 0, redo.stdout[-4000:] + redo.stderr[-4000:]
+    (quick_build / "results.json").touch()
+    plan = _make("-n", "report", "QUICK=1", f"BUILD={quick_build}").stdout
+    assert "it2rrr render" in plan
+    assert "it2rrr figures" not in plan and "it2rrr tables" not in plan
