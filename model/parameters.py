@@ -107,7 +107,7 @@ class RobotParameters:
             set_field(self, name, _non_negative_float(name, getattr(self, name)))
 
         set_field(self, "base_joints", _base_joints(self.base_joints))
-        set_field(self, "branch", _branch(self.branch))
+        set_field(self, "branch", validate_branch(self.branch))
 
         derived = {
             name
@@ -212,7 +212,8 @@ def _base_joints(value: object) -> tuple[Point, Point, Point]:
     return tuple((float(x), float(y)) for x, y in array)  # type: ignore[return-value]
 
 
-def _branch(value: object) -> tuple[int, int, int]:
+def validate_branch(value: object) -> tuple[int, int, int]:
+    """Return ``value`` as a tuple of three ints in {+1, -1}, or raise ValueError saying why."""
     if not isinstance(value, Sequence) or len(value) != 3:
         raise ValueError(f"branch={value!r} must be three signs, each +1 or -1")
     signs = []

@@ -30,7 +30,7 @@ from model.kinematics import (
     loop_closure_expr,
     singularity_margin_expr,
 )
-from model.parameters import ALL_BRANCHES, RobotParameters
+from model.parameters import ALL_BRANCHES, RobotParameters, validate_branch
 
 
 def _sx_function(
@@ -188,7 +188,7 @@ class Robot3RRR:
         casadi.Function
             ``p (2, m) -> theta_a (3, rad), theta_b (3, rad)``; NaN where out of reach.
         """
-        branch = RobotParameters(branch=branch).branch  # same validation and messages
+        branch = validate_branch(branch)
         cache = self.__dict__.setdefault("_ik_cache", {})
         if branch not in cache:
             p = ca.SX.sym("p", 2)

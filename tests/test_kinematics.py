@@ -122,7 +122,9 @@ def test_all_eight_branches_are_distinct_and_valid():
 def test_jacobians_equal_finite_differences_of_position_ik(robot, p):
     assume(margin_on(robot, p, robot.params.branch) > 0.1)
     jacobian_a, jacobian_b = (np.asarray(m) for m in robot.jacobians(p))
-    step = 1e-6
+    # Near-singular points have large second derivatives: a small step keeps the O(step^2)
+    # truncation error below the tolerance (round-off is ~1e-16 / step ~ 1e-9).
+    step = 1e-7
     numeric = np.zeros((6, 2))
     for column in range(2):
         offset = np.zeros(2)
@@ -130,7 +132,7 @@ def test_jacobians_equal_finite_differences_of_position_ik(robot, p):
         plus = np.concatenate([as_vector(x) for x in robot.inverse_kinematics(p + offset)])
         minus = np.concatenate([as_vector(x) for x in robot.inverse_kinematics(p - offset)])
         numeric[:, column] = (plus - minus) / (2 * step)
-    np.testing.assert_allclose(np.vstack([jacobian_a, jacobian_b]), numeric, atol=1e-6)
+    np.testing.assert_allclose(np.vstack([jacobian_a, jacobian_b]), numeric, rtol=1e-6, atol=1e-6)
 
 
 @pytest.mark.parametrize("robot", [ROBOT, UNEQUAL], ids=["equal", "unequal"])
@@ -176,9 +178,13 @@ def test_joint_accelerations_are_second_derivatives_of_position_ik(p, v, a):
         position = p + v * t + 0.5 * a * t * t
         return np.concatenate([as_vector(x) for x in ROBOT.inverse_kinematics(position)])
 
-    numeric = (angles_at(step) - 2 * angles_at(0.0) + angles_at(-step)) / step**2
+    def second_difference(h: float) -> np.ndarray:
+        return (angles_at(h) - 2 * angles_at(0.0) + angles_at(-h)) / h**2
+
+    # Richardson extrapolation cancels the O(h^2) error, which is large near singularities.
+    numeric = (4 * second_difference(step / 2) - second_difference(step)) / 3
     symbolic = np.concatenate([as_vector(x) for x in ROBOT.joint_accelerations(p, v, a)])
-    np.testing.assert_allclose(symbolic, numeric, rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(symbolic, numeric, rtol=1e-5, atol=1e-4)
 
 
 @pytest.mark.parametrize("robot", [ROBOT, UNEQUAL], ids=["equal", "unequal"])
