@@ -24,6 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from reports.stages import atomic_write_bytes  # noqa: E402
 from reports.stages.provenance import (  # noqa: E402
@@ -225,11 +226,12 @@ def draw_convergence(inputs: BuildInputs) -> Figure:
             costs = np.asarray(hist["costs"], dtype=float) * scale
             it = np.asarray(hist.get("iteration", np.zeros_like(costs)), dtype=float)
             ok = np.isfinite(costs) & (costs > 0)
-            ax.scatter(it[ok], costs[ok], s=4, color=COLORS[c], alpha=0.15, linewidths=0)
+            ax.scatter(it[ok], costs[ok], s=6, color=COLORS[c], alpha=0.3, linewidths=0)
         best = np.asarray(tune["best_cost_history"], dtype=float) * scale
         ax.plot(np.arange(len(best)), best, "-o", color=COLORS[c], markersize=3,
                 label=f"{_label(c)} best so far")
     ax.set_yscale("log")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("SSO iteration")
     unit = "mm" if inputs.tune[CONTROLLERS[0]].get("cost_unit", "m") == "m" else "?"
     name = inputs.tune[CONTROLLERS[0]].get("cost_name", "cost")
@@ -268,12 +270,15 @@ def draw_surfaces(inputs: BuildInputs) -> Figure:
 
     del inputs
     ctrl = _controllers()
-    fig = plt.figure(figsize=(15.0, 4.6), layout="constrained")
+    fig = plt.figure(figsize=(15.0, 5.0))
+    fig.subplots_adjust(left=0.02, right=0.96, bottom=0.1, top=0.9, wspace=0.12)
     for i, c in enumerate(CONTROLLERS):
         ax = fig.add_subplot(1, 3, i + 1, projection="3d")
         plot_control_surface(ctrl[c], ax=ax, n=41)
-        ax.set_title(f"{_label(c)} control surface u(e, de) (normalised)")
+        ax.set_title("")
         ax.view_init(elev=28, azim=-135)
+        ax.text2D(0.5, 1.02, f"{_label(c)} control surface u(e, de) (normalised)",
+                  transform=ax.transAxes, ha="center", fontsize=11)
     ax = fig.add_subplot(1, 3, 3)
     plot_surface_difference(ctrl["t1"], ctrl["it2"], ax=ax, n=41)
     ax.set_title("IT2 minus T1 (normalised)")

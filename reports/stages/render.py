@@ -134,6 +134,14 @@ def verdict(holds: bool, decidable: bool = True) -> str:
             else "<span class='verdict fails'>does not hold</span>")
 
 
+def yes_no(value: bool | None) -> str:
+    """Return a yes / no / undecided badge."""
+    if value is None:
+        return "<span class='verdict undecided'>undecided</span>"
+    return ("<span class='verdict holds'>yes</span>" if value
+            else "<span class='verdict fails'>no</span>")
+
+
 def claims_summary_html(results: dict[str, Any]) -> str:
     """Render the one-line-per-claim summary table."""
     rows = []
@@ -157,53 +165,83 @@ def _small_signal(results: dict[str, Any], controller: str, source: str = "ours"
             if r["controller"] == LABELS[controller] and r["gains"] == source]
 
 
-def evidence_lines(results: dict[str, Any], claim: dict[str, Any]) -> list[str]:
-    """Return evidence sentences (with numbers) that explain a claim's outcome."""
-    ev = results["evidence"]
+def _pairs(t1: list[dict[str, Any]], it2: list[dict[str, Any]], key: str
+           ) -> list[tuple[float, float]]:
+    return [(abs(a[key]), abs(b[key])) for a, b in zip(t1, it2, strict=True)]
+
+
+def _joints(pairs: Sequence[tuple[Any, Any]]) -> str:
+    return "; ".join(f"joint {j + 1}: {fmt(a)} vs {fmt(b)}" for j, (a, b) in enumerate(pairs))
+
+
+def loop_lines(results: dict[str, Any]) -> list[str]:
+    """Return the small-signal evidence: stiffness, damping and slope of each tuned loop."""
     t1, it2 = _small_signal(results, "t1"), _small_signal(results, "it2")
-    kp = [(abs(a["kp_small_signal"]), abs(b["kp_small_signal"])) for a, b in zip(t1, it2,
-                                                                                 strict=True)]
-    kd = [(abs(a["kd_small_signal"]), abs(b["kd_small_signal"])) for a, b in zip(t1, it2,
-                                                                                 strict=True)]
+    kp = _pairs(t1, it2, "kp_small_signal")
     lines = [
-        "Small-signal stiffness |K_o K_p dFLC/de| at zero error, per joint, T1 vs IT2: "
-        + "; ".join(f"joint {j + 1}: {fmt(a)} vs {fmt(b)}" for j, (a, b) in enumerate(kp))
-        + " N m/rad.",
+        f"Small-signal stiffness |K_o K_p dFLC/de| at zero error, T1 vs IT2: {_joints(kp)} "
+        "N m/rad.",
         "Small-signal damping |K_o K_d dFLC/dde|, T1 vs IT2: "
-        + "; ".join(f"joint {j + 1}: {fmt(a)} vs {fmt(b)}" for j, (a, b) in enumerate(kd))
-        + " N m s/rad.",
-        f"Slope of the normalised surface at the origin, dFLC/de: T1 {fmt(t1[0]['flc_slope_e'])}"
-        f", IT2 {fmt(it2[0]['flc_slope_e'])}.",
+        f"{_joints(_pairs(t1, it2, 'kd_small_signal'))} N m s/rad.",
+        "Error that saturates the FLC input (1/K_p), T1 vs IT2: "
+        f"{_joints(_pairs(t1, it2, 'saturation_error_deg'))} deg.",
     ]
     s1, s2 = abs(t1[0]["flc_slope_e"]), abs(it2[0]["flc_slope_e"])
     if s2 < s1:
-        lines.append(f"The IT2 surface is flatter at the origin than the T1 surface "
-                     f"(|slope| {fmt(s2)} vs {fmt(s1)}): with equal gains the IT2 loop would be "
-                     f"{fmt(s1 / s2, 3)} times softer near zero error, so it must be tuned "
-                     "with larger gains to track as tightly.")
+        lines.append(f"The IT2 surface is flatter at the origin than the T1 surface (|dFLC/de| "
+                     f"{fmt(s2)} vs {fmt(s1)}): with equal gains the IT2 loop would be "
+                     f"{fmt(s1 / s2, 3)} times softer near zero error.")
     stiffer = [j + 1 for j, (a, b) in enumerate(kp) if a > b]
-    if stiffer and not claim["holds"] and claim["id"] != "torque":
-        lines.append(f"On joint(s) {stiffer} the tuned T1 loop is stiffer near zero error than "
-                     "the IT2 loop: a stiffer loop tracks more tightly and rejects a disturbance "
-                     "better, whatever the type of the fuzzy sets.")
-    for c in ("t1", "it2"):
-        on = ev["gains_on_bounds"].get(c) or {}
+    if stiffer:
+        lines.append(f"On joint(s) {', '.join(map(str, stiffer))} the tuned T1 loop is stiffer "
+                     "near zero error than the tuned IT2 loop; a stiffer loop tracks more "
+                     "tightly and yields less to a disturbance, whatever the type of the sets.")
+    return lines
+
+
+def bound_lines(results: dict[str, Any]) -> list[str]:
+    """Return the tuned gains that sit on a bound of the SSO search box."""
+    lines = []
+    for c, on in results["evidence"]["gains_on_bounds"].items():
         if on:
             lines.append(f"{LABELS[c]} gains on an SSO bound: "
                          + ", ".join(f"{k} ({v})" for k, v in on.items())
-                         + " — the search wanted to go further than the paper's box allows.")
-    for case, per in ev["chattering_N_m"].items():
-        lines.append(f"Chattering ({case}), RMS torque change per 0.5 ms, joints 1-3: "
-                     f"T1 {fmt(per['t1'])}, IT2 {fmt(per['it2'])} N m.")
-    lines += [f"Infeasible run: {r}" for r in ev.get("infeasible_runs", [])]
+                         + " — the search would have gone beyond the paper's box.")
+    return lines or ["No tuned gain sits on a bound of the SSO search box."]
+
+
+def chatter_lines(results: dict[str, Any]) -> list[str]:
+    """Return the chattering of each controller (RMS torque change per control period)."""
+    lines = []
+    for case, per in results["evidence"]["chattering_N_m"].items():
+        ratio = [a / b if b else float("nan") for a, b in zip(per["t1"], per["it2"], strict=True)]
+        lines.append(f"Chattering ({case}), RMS torque change per control period, joints 1-3: "
+                     f"T1 {fmt(per['t1'])}, IT2 {fmt(per['it2'])} N m (T1/IT2: "
+                     f"{fmt(ratio, 3)}).")
     return lines
+
+
+def evidence_lines(results: dict[str, Any], claim: dict[str, Any]) -> list[str]:
+    """Return evidence sentences (with numbers) that explain a claim's outcome."""
+    if claim["id"] == "torque":
+        t1, it2 = _small_signal(results, "t1"), _small_signal(results, "it2")
+        lines = [*chatter_lines(results),
+                 f"Largest torque each FLC can ask for (K_o), T1 vs IT2: "
+                 f"{_joints(_pairs(t1, it2, 'max_torque'))} N m.",
+                 *bound_lines(results)]
+    elif claim["id"].startswith("rmse"):
+        lines = [*loop_lines(results), *bound_lines(results), *chatter_lines(results)]
+    else:
+        lines = [*loop_lines(results), *bound_lines(results)]
+    return lines + [f"Infeasible run: {r}"
+                    for r in results["evidence"].get("infeasible_runs", [])]
 
 
 def claim_html(results: dict[str, Any], claim: dict[str, Any]) -> str:
     """Render one claim: the statement, the verdict, the numbers, per item, and evidence."""
     items = "".join(
         f"<tr><td>{esc(k)}</td><td>{esc(v['t1'])}</td><td>{esc(v['it2'])}</td>"
-        f"<td>{verdict(bool(claim['per_item'][k]), claim['per_item'][k] is not None)}</td></tr>"
+        f"<td>{yes_no(claim['per_item'][k])}</td></tr>"
         for k, v in claim["numbers"].items())
     why = "Why it does not hold — evidence" if not claim["holds"] else "Evidence"
     ev = "".join(f"<li>{esc(line)}</li>" for line in evidence_lines(results, claim))
