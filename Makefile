@@ -31,3 +31,11 @@ clean:
 
 # The report pipeline (make report, make export) lives beside the report code.
 -include reports/report.mk
+
+# make export: the tuned controllers and the robot dynamics as standalone C (see README).
+.PHONY: export
+export: $(BUILD)/export/manifest.json
+
+$(BUILD)/export/manifest.json: $(REPORT_TUNES) reports/stages/export.py $(REPORT_MODEL_SRC) \
+		$(REPORT_FUZZY_SRC) | $(STAMP)
+	$(IT2RRR) export --build $(BUILD)
