@@ -156,14 +156,18 @@ def test_joint_rates_and_accelerations_match_loop_equation_path(robot, p, v, a):
 @given(p=points, v=velocities, a=velocities)
 def test_joint_accelerations_are_time_derivatives_of_joint_velocities(p, v, a):
     assume(margin_on(ROBOT, p, ROBOT.params.branch) > 0.1)
-    step = 1e-5
+    step = 2e-5
 
     def rates_at(t: float) -> np.ndarray:
         position = p + v * t + 0.5 * a * t * t
         velocity = v + a * t
         return np.concatenate([as_vector(x) for x in ROBOT.joint_velocities(position, velocity)])
 
-    numeric = (rates_at(step) - rates_at(-step)) / (2 * step)
+    def central_difference(h: float) -> np.ndarray:
+        return (rates_at(h) - rates_at(-h)) / (2 * h)
+
+    # Richardson extrapolation cancels the O(h^2) error, which is large near singularities.
+    numeric = (4 * central_difference(step / 2) - central_difference(step)) / 3
     symbolic = np.concatenate([as_vector(x) for x in ROBOT.joint_accelerations(p, v, a)])
     np.testing.assert_allclose(symbolic, numeric, rtol=1e-6, atol=1e-6)
 
