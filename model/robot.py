@@ -43,8 +43,8 @@ def _sx_function(
     """Build a named SX Function after common-subexpression elimination.
 
     Differentiating the kinetic energy and the inverse kinematics repeats identical subtrees
-    (the same sin/cos of a joint angle appears in many derivative terms); ``casadi.cse`` merges
-    them, which cut the forward dynamics from 72 to 12 trigonometric calls.
+    (the same products of joint directions appear in many derivative terms); ``casadi.cse``
+    merges them, which shortens the compiled code and the virtual machine's instruction list.
     """
     return ca.Function(name, inputs, ca.cse(outputs), input_names, output_names)
 
@@ -146,6 +146,11 @@ class Robot3RRR:
 
     def __repr__(self) -> str:
         return f"Robot3RRR({self.params!r})"
+
+    def __reduce__(self) -> tuple[type[Robot3RRR], tuple[RobotParameters]]:
+        # Pickle the parameters only (SX graphs do not pickle without a CasADi context); the
+        # Functions are rebuilt lazily in the receiving process.
+        return (Robot3RRR, (self.params,))
 
     # ------------------------------------------------------------------ shared expressions
     @cached_property

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 
 import casadi as ca
 import numpy as np
@@ -357,3 +358,14 @@ def test_function_names_and_signatures():
         assert isinstance(function, ca.Function)
         assert function.is_a("SXFunction"), attribute
         assert function.name_in() == inputs and function.name_out() == outputs, attribute
+
+
+def test_robot_pickles_by_parameters():
+    robot = Robot3RRR(end_effector_mass=0.2)
+    assert robot.forward_dynamics.n_in() == 3  # built Functions must not break pickling
+    clone = pickle.loads(pickle.dumps(robot))
+    assert clone.params == robot.params
+    args = (CENTRE, [0.1, 0.2], [0.3, -0.1, 0.2])
+    np.testing.assert_array_equal(
+        as_vector(clone.forward_dynamics(*args)), as_vector(robot.forward_dynamics(*args))
+    )

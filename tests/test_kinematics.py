@@ -328,6 +328,7 @@ def test_inverse_kinematics_on_rejects_bad_branch():
         ({"branch": (1, 2, 1)}, r"branch\[1\]=2"),
         ({"base_joints": ((0, 0), (1, 0))}, r"base_joints must have shape \(3, 2\)"),
         ({"base_joints": ((0, 0), (0, 0), (0.1, 0.2))}, r"A1 and A2 coincide"),
+        ({"base_joints": ((0, 0), (0.3, math.nan), (0.1, 0.2))}, r"base_joints=.* must be finite"),
         (
             {"base_joints": ((0, 0), (2.0, 0), (1.0, 1.0))},
             r"smallest circle enclosing them has radius 1 m.*L_a \+ L_b = 0.488 m",
