@@ -463,8 +463,13 @@ def start_point_check(paper: dict[str, Any]) -> dict[str, Any]:
 
 def paper_inconsistencies(paper: dict[str, Any]) -> list[dict[str, Any]]:
     """Return the paper's inconsistencies, the computable ones computed from its numbers."""
+    from model.parameters import RobotParameters
+
     t4 = {r["key"]: r["value"] for r in paper["table4"]["rows"]}
     t5 = {r["key"]: r for r in paper["table5"]["rows"]}
+    t6 = {r["key"]: r for r in paper["table6"]["rows"]}
+    link = RobotParameters().active_link_length
+    j1 = t6["theta_1"]["t1"]
     side = abs(paper["text"]["square_corners_m"][1][0] - paper["text"]["square_corners_m"][0][0])
     sp = start_point_check(paper)
     bad = improvement_inconsistencies(paper)
@@ -472,9 +477,12 @@ def paper_inconsistencies(paper: dict[str, Any]) -> list[dict[str, Any]]:
         {"id": "rmse_magnitudes", "title": "RMSE magnitudes and missing units",
          "detail": f"Tables 5-8 print no units. Read as metres, Table 5's T1 y RMSE of "
                    f"{t5['y']['t1']} would be {t5['y']['t1'] / side:.1f} times the {side:.2f} m "
-                   "side of the square; joint RMSE of 0.2952 rad (17 deg) next to a 0.0036 "
-                   "Cartesian RMSE is also implausible. We read mm and degrees.",
-         "data": {"square_side_m": side, "table5_t1_y": t5["y"]["t1"]}},
+                   f"side of the square; read as radians, Table 6's T1 joint-1 RMSE of {j1} "
+                   f"({math.degrees(j1):.1f} deg) would swing a {link} m active link by about "
+                   f"{j1 * link * 1e3:.0f} mm, again more than the square. We read mm and "
+                   "degrees (an interpretation).",
+         "data": {"square_side_m": side, "table5_t1_y": t5["y"]["t1"],
+                  "table6_t1_joint1": j1, "active_link_length_m": link}},
         {"id": "improvement_percentages", "title": "Printed improvements vs the printed RMSE",
          "detail": f"{len(bad)} printed improvement percentages differ from (T1 - IT2) / T1 x 100 "
                    "applied to the paper's own values by more than "
