@@ -97,14 +97,23 @@ def main() -> None:
         agreement_c = np.max(np.abs(a_c - a_vm) / np.maximum(np.abs(a_vm), 1.0))
         agreement_np = np.max(np.abs(a_np - a_vm) / np.maximum(np.abs(a_vm), 1.0))
 
-        t_compiled = best_time(lambda: batch_compiled(*args))
-        t_vm = best_time(lambda: batch_vm(*args), repeats=3)
+        # Evaluation proper: arguments already CasADi DMs. Converting numpy arrays to DM and
+        # back is timed separately, because it costs more than the compiled evaluation itself.
+        dm_args = [ca.DM(arg) for arg in args]
+        t_compiled = best_time(lambda: batch_compiled(*dm_args))
+        t_vm = best_time(lambda: batch_vm(*dm_args), repeats=3)
         t_numpy = best_time(lambda: ref.forward_dynamics(robot.params, p, v, tau))
-        cpu, wall = cpu_and_wall(lambda: [batch_compiled(*args) for _ in range(20)])
+        t_compiled_numpy_io = best_time(lambda: np.asarray(batch_compiled(*args)))
+        cpu, wall = cpu_and_wall(lambda: [batch_compiled(*dm_args) for _ in range(20)])
 
     per_state = {
         name: t / N_STATES * 1e9
-        for name, t in (("compiled C", t_compiled), ("CasADi VM", t_vm), ("numpy", t_numpy))
+        for name, t in (
+            ("compiled C", t_compiled),
+            ("CasADi VM", t_vm),
+            ("numpy", t_numpy),
+            ("compiled C, numpy in/out", t_compiled_numpy_io),
+        )
     }
     print(
         f"forward dynamics over {N_STATES} states (Function.map, serial), "
@@ -112,8 +121,10 @@ def main() -> None:
     )
     for name, nanoseconds in per_state.items():
         ratio = nanoseconds / per_state["compiled C"]
-        print(f"  {name:<11s} {nanoseconds:9.1f} ns/state   {ratio:7.1f} x compiled")
-    print(f"  compiled CPU/wall over 20 batches: {cpu / wall:.2f} (1.00 = one core)")
+        print(f"  {name:<25s} {nanoseconds:9.1f} ns/state   {ratio:6.1f} x compiled")
+    print(
+        f"  compiled CPU/wall over 20 batches: {cpu / wall:.2f} (1.00 = one core, < 1 = contended)"
+    )
     print(f"  max relative difference to VM: compiled {agreement_c:.1e}, numpy {agreement_np:.1e}")
     verdict = "met" if per_state["compiled C"] <= 1000 else "MISSED"
     print(f"  target <= 1000 ns/state compiled: {verdict}")
