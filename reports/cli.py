@@ -34,8 +34,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (default ``sys.argv[1:]``), run the chosen stage, return its exit status."""
-    args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as error:  # bad values found past argparse: config, gains, settings
+        parser.exit(2, f"it2rrr {args.command}: error: {error}\n")
 
 
 if __name__ == "__main__":

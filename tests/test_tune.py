@@ -1,0 +1,50 @@
+"""it2rrr tune: deterministic, complete outputs, bad arguments refused."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+
+def _tune(out, *extra):
+    return subprocess.run(
+        [sys.executable, "-m", "reports.cli", "tune", "--controller", "t1", "--out", str(out),
+         "--n-spiders", "4", "--n-iterations", "1", "--no-progress", *extra],
+        capture_output=True,
+        text=True,
+    )  # fmt: skip
+
+
+def test_same_seed_gives_bit_identical_tuning(tmp_path):
+    first, second = tmp_path / "a" / "tune_t1.json", tmp_path / "b" / "tune_t1.json"
+    for out in (first, second):
+        done = _tune(out)
+        assert done.returncode == 0, done.stderr
+    a, b = json.loads(first.read_text()), json.loads(second.read_text())
+    assert a["gains"] == b["gains"] and a["cost"] == b["cost"]
+    assert a["best_cost_history"] == b["best_cost_history"]
+    assert len(a["gains"]) == 9 and a["nit"] == 1 and a["nfev"] >= 8
+    assert all(0.01 <= g <= 50.0 for g in a["gains"])
+    history = np.load(first.with_name("tune_t1_history.npz"))
+    assert history["positions"].shape == (a["nfev"], 9)
+    assert np.min(history["costs"]) == a["cost"]
+    assert not list(first.parent.glob(".*checkpoint")), "checkpoint left after a finished run"
+    other = _tune(tmp_path / "c" / "tune_t1.json", "--seed", "7")
+    assert other.returncode == 0
+    assert json.loads((tmp_path / "c" / "tune_t1.json").read_text())["gains"] != a["gains"]
+
+
+def test_bad_tune_arguments_exit_with_usage(tmp_path):
+    done = _tune(tmp_path / "t.json", "--cost", "nonsense")
+    assert done.returncode == 2 and "usage:" in done.stderr
+
+
+def test_bad_settings_found_past_argparse_get_a_clean_error(tmp_path):
+    done = _tune(tmp_path / "t.json", "--n-spiders", "1")
+    assert done.returncode == 2
+    assert "it2rrr tune: error:" in done.stderr and "Traceback" not in done.stderr
+    config = tmp_path / "bad.toml"
+    config.write_text("[trajectory]\nstart = [0.1]\n")
+    done = _tune(tmp_path / "t.json", "--config", str(config))
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
