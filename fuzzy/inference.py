@@ -27,6 +27,7 @@ import casadi as ca
 import numpy as np
 
 __all__ = [
+    "MIN_MAX",
     "saturate",
     "nan_guard",
     "rule_strengths",
@@ -36,6 +37,40 @@ __all__ = [
     "km_iterative",
     "eiasc",
 ]
+
+
+def _select_min(a: ca.SX, b: ca.SX) -> ca.SX:
+    return ca.if_else(a < b, a, b)
+
+
+def _select_max(a: ca.SX, b: ca.SX) -> ca.SX:
+    return ca.if_else(a > b, a, b)
+
+
+def _arithmetic_min(a: ca.SX, b: ca.SX) -> ca.SX:
+    c = a < b
+    return c * a + (1 - c) * b
+
+
+def _arithmetic_max(a: ca.SX, b: ca.SX) -> ca.SX:
+    c = a > b
+    return c * a + (1 - c) * b
+
+
+#: Ways to emit ``min``/``max`` in the graphs, as ``(minimum, maximum)`` pairs. All give
+#: bit-identical values on finite operands (every operand is finite for finite or
+#: infinite controller inputs; NaN inputs are handled by :func:`nan_guard`):
+#:
+#: * ``"fmin"``: CasADi's ``fmin``/``fmax`` (one instruction each; C99 ``fmin``/``fmax``,
+#:   which gcc cannot inline without ``-ffinite-math-only``, so each is a libm call).
+#: * ``"select"``: ``if_else(a < b, a, b)`` (five instructions; inline C ternaries).
+#: * ``"arithmetic"``: ``c a + (1 - c) b`` with ``c = (a < b)`` (five instructions,
+#:   branch-free; exact because ``1 a + 0 b = a`` for finite ``b``).
+MIN_MAX: dict[str, tuple] = {
+    "fmin": (ca.fmin, ca.fmax),
+    "select": (_select_min, _select_max),
+    "arithmetic": (_arithmetic_min, _arithmetic_max),
+}
 
 
 def saturate(x: ca.SX) -> ca.SX:
@@ -93,6 +128,8 @@ def rule_strengths(
     error_grades: Sequence[ca.SX],
     rate_grades: Sequence[ca.SX],
     groups: Sequence[Sequence[tuple[int, int]]],
+    minimum=ca.fmin,
+    maximum=ca.fmax,
 ) -> list[ca.SX]:
     """Firing strength per output label, ``F_l = max_{(r, c) -> l} min(mu_rate_r, mu_err_c)``.
 
@@ -105,6 +142,8 @@ def rule_strengths(
     groups : sequence, length n_out
         ``groups[l]`` lists the ``(rate_index, error_index)`` rules with consequent ``l``
         (from :func:`fuzzy.rules.rules_by_consequent`).
+    minimum, maximum : callable
+        A pair from :data:`MIN_MAX`.
 
     Returns
     -------
@@ -116,11 +155,17 @@ def rule_strengths(
         if not group:
             out.append(ca.SX(0.0))
             continue
-        out.append(_tree(ca.fmax, [ca.fmin(rate_grades[r], error_grades[c]) for r, c in group]))
+        out.append(_tree(maximum, [minimum(rate_grades[r], error_grades[c]) for r, c in group]))
     return out
 
 
-def aggregate(strengths: Sequence[ca.SX], grades: np.ndarray, bound: float) -> list[ca.SX]:
+def aggregate(
+    strengths: Sequence[ca.SX],
+    grades: np.ndarray,
+    bound: float,
+    minimum=ca.fmin,
+    maximum=ca.fmax,
+) -> list[ca.SX]:
     """Aggregated output set on the grid, ``mu_k = max_l min(F_l, G[l, k])``.
 
     Parameters
@@ -132,6 +177,8 @@ def aggregate(strengths: Sequence[ca.SX], grades: np.ndarray, bound: float) -> l
     bound : float
         An upper bound on every strength (the largest apex of the input sets): where
         ``G[l, k] >= bound`` the term is exactly ``F_l``.
+    minimum, maximum : callable
+        A pair from :data:`MIN_MAX`.
 
     Returns
     -------
@@ -145,8 +192,8 @@ def aggregate(strengths: Sequence[ca.SX], grades: np.ndarray, bound: float) -> l
             g = float(grades[l, k])
             if g <= 0.0:
                 continue
-            terms.append(strength if g >= bound else ca.fmin(strength, g))
-        out.append(_tree(ca.fmax, terms) if terms else ca.SX(0.0))
+            terms.append(strength if g >= bound else minimum(strength, g))
+        out.append(_tree(maximum, terms) if terms else ca.SX(0.0))
     return out
 
 
@@ -188,7 +235,11 @@ def _suffix(items: Sequence[ca.SX]) -> list[ca.SX]:
 
 
 def km_closed_form(
-    y: np.ndarray, lower: Sequence[ca.SX], upper: Sequence[ca.SX]
+    y: np.ndarray,
+    lower: Sequence[ca.SX],
+    upper: Sequence[ca.SX],
+    minimum=ca.fmin,
+    maximum=ca.fmax,
 ) -> tuple[ca.SX, ca.SX]:
     """Exact Karnik-Mendel interval by enumerating every switch point with prefix sums.
 
@@ -205,6 +256,8 @@ def km_closed_form(
         Lower and upper aggregated grades, ``0 <= L_k <= U_k``, with some ``L_k > 0``
         (guaranteed by the controllers' construction checks), so every denominator is
         positive.
+    minimum, maximum : callable
+        A pair from :data:`MIN_MAX`.
 
     Returns
     -------
@@ -223,7 +276,7 @@ def km_closed_form(
     s_yl, s_l, s_yu, s_u = (_suffix(s) for s in (y_lo, lower, y_up, upper))
     left = [(p_yu[k] + s_yl[k + 1]) / (p_u[k] + s_l[k + 1]) for k in range(n - 1)]
     right = [(p_yl[k] + s_yu[k + 1]) / (p_l[k] + s_u[k + 1]) for k in range(n - 1)]
-    return _tree(ca.fmin, left), _tree(ca.fmax, right)
+    return _tree(minimum, left), _tree(maximum, right)
 
 
 def _weighted_centroid(y: np.ndarray, w: Sequence[ca.SX]) -> ca.SX:

@@ -149,6 +149,18 @@ def test_map_and_embedding_in_a_larger_sx_graph():
         assert float(g([a, b, c])) == pytest.approx(want, abs=1e-15)
 
 
+@pytest.mark.parametrize("mode", ["select", "arithmetic"])
+def test_min_max_modes_are_bit_identical(mode):
+    e, de = _sample(21, 400)
+    e[:3], de[:3] = [0.0, 2.0, -1.0], [0.0, 0.5, 1.0]
+    for cls, base in ((T1Controller, T1), (IT2Controller, IT2)):
+        c = cls(min_max=mode)
+        assert c.function.n_instructions() > base.function.n_instructions()  # really different
+        for got, want in zip(c.evaluate(e, de), base.evaluate(e, de), strict=True):
+            assert np.array_equal(got, want)
+        assert np.isnan(float(c.pd_function(np.nan, 0.0, 1.0, 1.0, 1.0)))
+
+
 def test_graph_sizes_are_small():
     # The closed loop inlines three controllers per step: keep the graphs compact.
     assert T1.function.n_instructions() < 1500

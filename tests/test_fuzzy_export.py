@@ -31,7 +31,11 @@ def _eval(f, n, *args):
     return [np.asarray(o).ravel() for o in out]
 
 
-@pytest.mark.parametrize("controller", [T1, IT2], ids=["t1", "it2"])
+@pytest.mark.parametrize(
+    "controller",
+    [T1, IT2, IT2Controller(min_max="select")],
+    ids=["t1", "it2", "it2_select"],
+)
 def test_compiled_c_equals_vm(controller):
     e, de = _inputs(0)
     n = len(e)
@@ -39,6 +43,9 @@ def test_compiled_c_equals_vm(controller):
     vm = _eval(controller.function, n, e, de)
     cc = _eval(compiled, n, e, de)
     for a, b in zip(vm, cc, strict=True):
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
+    # Every min_max mode matches the default controller.
+    for a, b in zip((IT2 if len(vm) == 3 else T1).evaluate(e, de), cc, strict=True):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
     nan = compiled(np.nan, 0.2)
     assert np.isnan(float(nan if not isinstance(nan, tuple) else nan[0]))

@@ -161,6 +161,13 @@ def test_unknown_type_reducer_and_bad_iterations():
         IT2Controller(type_reducer="km", max_iterations=0)
 
 
+def test_unknown_min_max():
+    with pytest.raises(ValueError, match="unknown min_max 'fast'"):
+        T1Controller(min_max="fast")
+    with pytest.raises(ValueError, match="unknown min_max"):
+        IT2Controller(min_max=None)
+
+
 def test_partition_label_errors():
     with pytest.raises(ValueError, match="unique"):
         Partition(("A", "A"), (Triangle(-1, 0, 1), Triangle(-1, 0, 1)))
