@@ -18,6 +18,7 @@ This package imports neither ``model`` nor ``sso`` nor ``reports``.
 from fuzzy.controllers import (
     DEFAULT_IT2_PARTITION,
     DEFAULT_T1_PARTITION,
+    MIN_MAX_MODES,
     TYPE_REDUCERS,
     IT2Controller,
     IT2Settings,
@@ -35,6 +36,7 @@ __all__ = [
     "RULE_TABLE",
     "LABELS",
     "TYPE_REDUCERS",
+    "MIN_MAX_MODES",
     "Triangle",
     "Partition",
     "IT2Partition",

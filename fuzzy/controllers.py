@@ -252,6 +252,28 @@ class _Controller:
         )
         self._maps: dict[int, ca.Function] = {}
 
+    @classmethod
+    def from_settings(cls, settings: Any) -> _Controller:
+        """Build a controller from a settings object.
+
+        Parameters
+        ----------
+        settings : T1Settings or IT2Settings
+            Settings of this controller's type.
+
+        Returns
+        -------
+        T1Controller or IT2Controller
+        """
+        if not isinstance(settings, cls._settings_class):
+            want, got = cls._settings_class.__name__, type(settings).__name__
+            raise ValueError(f"{cls.__name__} needs {want}, got {got}")
+        return cls(**{f.name: getattr(settings, f.name) for f in fields(settings)})
+
+    def __reduce__(self):
+        """Pickle by settings (the CasADi graphs are rebuilt on load)."""
+        return (type(self).from_settings, (self.settings,))
+
     # -- subclass hooks -------------------------------------------------------------
     def _output_labels(self) -> tuple[str, ...]:
         return self.settings.output.labels
@@ -280,6 +302,8 @@ class _Controller:
             return tuple(np.zeros(shape) for _ in self.output_names)
         fmap = self._maps.get(n)
         if fmap is None:
+            if len(self._maps) >= 8:
+                self._maps.clear()
             fmap = self._maps[n] = self.function.map(n)
         res = fmap(e_b.reshape(1, n), de_b.reshape(1, n))
         res = res if isinstance(res, tuple | list) else (res,)

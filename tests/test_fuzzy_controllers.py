@@ -1,6 +1,7 @@
 """Properties of the T1 and IT2 controllers' CasADi Functions (issue 3, Tests)."""
 
 import math
+import pickle
 
 import casadi as ca
 import numpy as np
@@ -159,6 +160,16 @@ def test_min_max_modes_are_bit_identical(mode):
         for got, want in zip(c.evaluate(e, de), base.evaluate(e, de), strict=True):
             assert np.array_equal(got, want)
         assert np.isnan(float(c.pd_function(np.nan, 0.0, 1.0, 1.0, 1.0)))
+
+
+def test_pickle_and_from_settings_round_trip():
+    c = IT2Controller(n_points=51, type_reducer="eiasc", min_max="select")
+    d = pickle.loads(pickle.dumps(c))
+    assert d.settings == c.settings and type(d) is IT2Controller
+    assert it2(0.3, -0.4, d) == it2(0.3, -0.4, c)
+    assert T1Controller.from_settings(T1.settings).settings == T1.settings
+    with pytest.raises(ValueError, match="needs T1Settings"):
+        T1Controller.from_settings(IT2.settings)
 
 
 def test_graph_sizes_are_small():
