@@ -48,6 +48,7 @@ GAIN_NAMES: tuple[str, ...] = (
 )  # fmt: skip
 COSTS: dict[str, str] = {
     "rmse_cartesian": "m",
+    "rmse_cartesian_ripple_limited": "m",
     "rmse_joint": "rad",
     "ise": "m^2 s",
     "iae": "m s",
@@ -101,6 +102,7 @@ class TuningSettings:
     seed: int
     quick_n_spiders: int
     quick_n_iterations: int
+    ripple_limit: float = 0.05
 
 
 def _require(table: dict, key: str, where: str):
@@ -272,10 +274,37 @@ def make_simulator(
     )
 
 
-def cost(result: SimulationResult, name: str = "rmse_cartesian") -> float:
-    """Tuning cost of one rollout: the metric ``name`` (see :data:`COSTS`), +inf if infeasible."""
+def cost(
+    result: SimulationResult, name: str = "rmse_cartesian", *, ripple_limit: float = 0.05
+) -> float:
+    """Tuning cost of one rollout, +inf if it is infeasible.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        One rollout.
+    name : str
+        A key of :data:`COSTS`: a metric of :func:`model.metrics.tracking_metrics`, or
+        ``"rmse_cartesian_ripple_limited"`` (ours, beyond the paper): the Cartesian RMSE
+        where every joint's torque ripple (``chattering_i``, the RMS torque change per
+        control period) stays within ``ripple_limit``, multiplied by the worst ratio
+        ``chattering_i / ripple_limit`` where it does not. It is continuous at the limit, so
+        the optimiser sees how far outside a gain vector lies.
+    ripple_limit : float
+        Torque ripple limit, N m (default 0.05: a tenth of the Case II disturbance).
+
+    Returns
+    -------
+    float
+        The cost, in the unit :data:`COSTS` gives.
+    """
     if name not in COSTS:
         raise ValueError(f"unknown cost {name!r}; choose from {list(COSTS)}")
     if not result.feasible:
         return math.inf
+    if name == "rmse_cartesian_ripple_limited":
+        if not ripple_limit > 0:
+            raise ValueError(f"ripple_limit must be > 0 N m, got {ripple_limit!r}")
+        ripple = max(result.metrics[f"chattering_{i}"][0] for i in (1, 2, 3))
+        return result.metrics["rmse_cartesian"][0] * max(1.0, ripple / ripple_limit)
     return result.metrics[name][0]

@@ -168,3 +168,15 @@ def test_cli_infeasible_run_exits_non_zero(tmp_path):
     )
     assert done.returncode == 3, done.stdout + done.stderr
     assert "infeasible" in done.stderr
+
+
+def test_ripple_limited_cost_penalises_chattering_only():
+    sim = make_simulator("it2", SCENARIOS["I"])
+    smooth, chattering = sim.simulate_batch(np.array([HAND_PICKED, [50.0] * 9]))
+    name = "rmse_cartesian_ripple_limited"
+    assert cost(smooth, name) == cost(smooth)  # ripple far below 0.05 N m
+    ripple = max(chattering.metrics[f"chattering_{i}"][0] for i in (1, 2, 3))
+    assert ripple > 1.0
+    assert cost(chattering, name) == pytest.approx(cost(chattering) * ripple / 0.05)
+    with pytest.raises(ValueError, match="ripple_limit"):
+        cost(smooth, name, ripple_limit=0.0)

@@ -67,13 +67,15 @@ def run(args: argparse.Namespace) -> int:
         "pf": 0.7,
         "seed": seed,
         "cost": cost_name,
+        "ripple_limit": tuning.ripple_limit,
     }
     start = time.perf_counter()
     simulator = make_simulator(args.controller, scenarios[args.case])
     compile_time = time.perf_counter() - start
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
-        return np.array([cost(r, cost_name) for r in simulator.simulate_batch(gains)])
+        results = simulator.simulate_batch(gains)
+        return np.array([cost(r, cost_name, ripple_limit=tuning.ripple_limit) for r in results])
 
     # The checkpoint's name carries the settings, so a changed setting never resumes a stale run.
     key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
