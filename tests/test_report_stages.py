@@ -356,3 +356,15 @@ def test_html_has_every_table_and_figure(build, html):
     for claim in results["claims"]:
         assert f'id="claim-{claim["id"]}"' in html
     assert "Traceback" not in html and "Error" not in re.sub(r"<[^>]+>", "", html)[:200]
+
+
+def test_gains_at_bounds_on_and_near():
+    gains = [0.01, 0.2, 49.99, 49.7, 25.0, 1.0, 2.0, 3.0, 4.0]
+    flags = tables.gains_at_bounds(gains, [0.01, 50.0])
+    assert flags == {"K_p1": "lower", "K_p2": "near lower", "K_p3": "upper", "K_d1": "near upper"}
+
+
+def test_improvement_is_the_papers_formula():
+    assert tables.improvement(0.1466, 0.0036) == pytest.approx(97.5443, abs=1e-3)
+    assert np.isnan(tables.improvement(0.0, 1.0))
+    assert np.isnan(tables.improvement(float("nan"), 1.0))

@@ -191,6 +191,28 @@ def draw_torques(inputs: BuildInputs, case: str) -> Figure:
     return fig
 
 
+#: Window of the zoomed torque figure, s: long enough for a few cycles of any chattering.
+ZOOM_WINDOW_S: tuple[float, float] = (1.0, 1.04)
+
+
+def draw_torque_zoom(inputs: BuildInputs, case: str) -> Figure:
+    """Draw the torques over a short window, held per control period, N m over s."""
+    fig, axes = plt.subplots(3, 1, figsize=(8.0, 6.0), sharex=True, layout="constrained")
+    lo, hi = ZOOM_WINDOW_S
+    for j, ax in enumerate(axes):
+        for c in CONTROLLERS:
+            t = _time(inputs, c, case)
+            sel = (t >= lo) & (t <= hi)
+            ax.plot(t[sel], inputs.sim(c, case).arrays["tau"][sel, j], color=COLORS[c],
+                    linewidth=0.9, drawstyle="steps-post", label=_label(c))
+        ax.set_ylabel(f"tau_{j + 1} (N m)")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    _legend(fig, axes[0])
+    fig.suptitle(f"Case {case}: torques, zoom on {hi - lo:.2f} s (one step per 0.5 ms)")
+    return fig
+
+
 def draw_deviation(inputs: BuildInputs) -> Figure:
     """Draw the disturbed (Case II) minus nominal (Case I) response, mm and deg over s."""
     fig, axes = plt.subplots(5, 1, figsize=(8.0, 10.0), sharex=True, layout="constrained")
@@ -318,6 +340,11 @@ def figure_specs() -> list[FigureSpec]:
             specs.append(FigureSpec(
                 f"case{case}_{key}", _bind_case(draw, case),
                 f"Case {case}. {titles[key]}{extra}", PAPER_FIGURES[case][key], case))
+    specs.append(FigureSpec(
+        "caseI_torque_zoom", _bind_case(draw_torque_zoom, "I"),
+        f"Case I. Active-joint torques over {ZOOM_WINDOW_S[0]}-{ZOOM_WINDOW_S[1]} s, held over "
+        "each 0.5 ms control period, N m vs s: shows any chattering at the sampling rate "
+        "that the full-length plot only shows as a band.", None, "I"))
     specs.append(FigureSpec(
         "deviation", draw_deviation,
         "Effect of the disturbance: Case II minus Case I response of each controller "

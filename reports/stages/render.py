@@ -204,10 +204,10 @@ def bound_lines(results: dict[str, Any]) -> list[str]:
     lines = []
     for c, on in results["evidence"]["gains_on_bounds"].items():
         if on:
-            lines.append(f"{LABELS[c]} gains on an SSO bound: "
+            lines.append(f"{LABELS[c]} gains on or near a bound of the SSO box: "
                          + ", ".join(f"{k} ({v})" for k, v in on.items())
-                         + " — the search would have gone beyond the paper's box.")
-    return lines or ["No tuned gain sits on a bound of the SSO search box."]
+                         + " — the search pressed against the paper's box there.")
+    return lines or ["No tuned gain sits on or near a bound of the SSO search box."]
 
 
 def chatter_lines(results: dict[str, Any]) -> list[str]:
@@ -221,18 +221,36 @@ def chatter_lines(results: dict[str, Any]) -> list[str]:
     return lines
 
 
+def chatter_ratio(results: dict[str, Any]) -> float:
+    """Return the largest T1 / IT2 chattering ratio over cases and joints."""
+    ratios = [a / b for per in results["evidence"]["chattering_N_m"].values()
+              for a, b in zip(per["t1"], per["it2"], strict=True)
+              if isinstance(a, int | float) and isinstance(b, int | float) and b > 0]
+    return max(ratios, default=float("nan"))
+
+
 def evidence_lines(results: dict[str, Any], claim: dict[str, Any]) -> list[str]:
     """Return evidence sentences (with numbers) that explain a claim's outcome."""
+    ratio = chatter_ratio(results)
+    if ratio > 2.0 and claim["id"] != "robustness":
+        lines = [f"T1's torque chatters at the sampling rate: its RMS torque change per control "
+                 f"period is up to {fmt(ratio, 3)} times IT2's (zoomed torque figure). "
+                 + ("A position-only tuning cost cannot see this: T1 buys its lower RMSE with "
+                    "a high-gain, chattering loop." if claim["id"].startswith("rmse")
+                    and not claim["holds"] else
+                    "Most of T1's extra effort is this chattering.")]
+    else:
+        lines = []
     if claim["id"] == "torque":
         t1, it2 = _small_signal(results, "t1"), _small_signal(results, "it2")
-        lines = [*chatter_lines(results),
+        lines += [*chatter_lines(results),
                  f"Largest torque each FLC can ask for (K_o), T1 vs IT2: "
                  f"{_joints(_pairs(t1, it2, 'max_torque'))} N m.",
                  *bound_lines(results)]
     elif claim["id"].startswith("rmse"):
-        lines = [*loop_lines(results), *bound_lines(results), *chatter_lines(results)]
+        lines += [*loop_lines(results), *bound_lines(results), *chatter_lines(results)]
     else:
-        lines = [*loop_lines(results), *bound_lines(results)]
+        lines += [*loop_lines(results), *bound_lines(results)]
     return lines + [f"Infeasible run: {r}"
                     for r in results["evidence"].get("infeasible_runs", [])]
 

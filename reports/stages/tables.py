@@ -41,6 +41,8 @@ M_TO_MM = 1e3
 RAD_TO_DEG = 180.0 / math.pi
 #: Relative tolerance (of the bound range) within which a tuned gain "sits on a bound".
 BOUND_TOL = 1e-3
+#: Relative tolerance (of the bound range) within which a tuned gain is "near a bound".
+NEAR_BOUND_TOL = 1e-2
 #: Step of the central difference for the slopes of the fuzzy surface at the origin.
 SLOPE_STEP = 1e-5
 #: Printed and recomputed improvements further apart than this (percentage points) are flagged.
@@ -127,15 +129,25 @@ GAIN_UNITS: dict[str, str] = {"p": "1/rad", "d": "s/rad", "o": "N m"}
 
 
 def gains_at_bounds(gains: Sequence[float], bounds: Sequence[float]) -> dict[str, str]:
-    """Return ``{gain name: "lower"|"upper"}`` for the gains sitting on an SSO bound."""
+    """Return the gains on (or near) an SSO bound.
+
+    Returns
+    -------
+    dict
+        ``{gain name: "lower" | "upper" | "near lower" | "near upper"}``: on a bound means
+        within :data:`BOUND_TOL`, near within :data:`NEAR_BOUND_TOL`, of the bound range.
+    """
     low, high = float(bounds[0]), float(bounds[1])
-    tol = BOUND_TOL * (high - low)
+    span = high - low
     out: dict[str, str] = {}
     for name, g in zip(GAIN_NAMES, gains, strict=True):
-        if g <= low + tol:
-            out[name] = "lower"
-        elif g >= high - tol:
-            out[name] = "upper"
+        for tol, prefix in ((BOUND_TOL * span, ""), (NEAR_BOUND_TOL * span, "near ")):
+            if g <= low + tol:
+                out[name] = f"{prefix}lower"
+                break
+            if g >= high - tol:
+                out[name] = f"{prefix}upper"
+                break
     return out
 
 
@@ -158,8 +170,8 @@ def gains_table(number: int, paper: dict[str, Any], inputs: BuildInputs, control
              f"{num(tune.get('cost')) * M_TO_MM:.4g} mm, seed {tune.get('seed')}.",
              "The FLC inputs are K_p e and K_d de with e in rad and de in rad/s, so we read "
              "K_p in 1/rad, K_d in s/rad and K_o in N m; the paper prints no units.",
-             f"'On SSO bound': within {BOUND_TOL:g} x (upper - lower) of a bound "
-             f"{list(bounds)}."]
+             f"'On SSO bound': within {BOUND_TOL:g} x (upper - lower) of a bound of "
+             f"{list(bounds)}; 'near': within {NEAR_BOUND_TOL:g} x (upper - lower)."]
     return table(f"table{number}", printed["title"], columns, rows,
                  paper_ref=f"Table {number}", notes=notes, controller=controller)
 
