@@ -28,6 +28,7 @@ from reports.stages.provenance import (
     CONTROLLERS,
     GAIN_NAMES,
     LABELS,
+    REPO_ROOT,
     BuildInputs,
     load_build,
     load_paper_data,
@@ -469,8 +470,12 @@ def start_point_check(paper: dict[str, Any]) -> dict[str, Any]:
     start = np.asarray(paper["text"]["start_point_printed_m"], dtype=float)
     reach = robot.active_link_length + robot.passive_link_length
     dist = np.linalg.norm(robot.base_array - start, axis=1)
-    return {"start_m": start.tolist(), "reach_m": reach, "distance_to_base_joints_m": dist,
-            "unreachable_chains": [i + 1 for i in np.flatnonzero(dist >= reach)]}
+    from reports.scenarios import load_config
+
+    ours = list(load_config()[0][CASES[0]].trajectory.start)
+    return {"start_m": start.tolist(), "our_start_m": ours, "reach_m": reach,
+            "distance_to_base_joints_m": dist.tolist(),
+            "unreachable_chains": [int(i) + 1 for i in np.flatnonzero(dist >= reach)]}
 
 
 def paper_inconsistencies(paper: dict[str, Any]) -> list[dict[str, Any]]:
@@ -511,9 +516,11 @@ def paper_inconsistencies(paper: dict[str, Any]) -> list[dict[str, Any]]:
                    "desired; with the printed e = desired - measured the loop is a positive "
                    "feedback. We feed the FLC measured - desired (reports/scenarios.py)."},
         {"id": "start_point", "title": "Unreachable start point",
-         "detail": f"x(0) = y(0) = 0.125 m: on our geometry chain(s) {sp['unreachable_chains']} "
-                   f"cannot reach it (distance to the base joint vs reach {sp['reach_m']:.3f} "
-                   "m); it is also off the square. We start at rest at the square's centre.",
+         "detail": "x(0) = y(0) = 0.125 m: on our geometry "
+                   + "; ".join(f"chain {i} cannot reach it (its base joint is "
+                               f"{sp['distance_to_base_joints_m'][i - 1]:.3f} m away, reach "
+                               f"{sp['reach_m']:.3f} m)" for i in sp["unreachable_chains"])
+                   + f"; it is also off the square. We start at rest at {sp['our_start_m']} m.",
          "data": sp},
         {"id": "sso_weights", "title": "Maximisation in the SSO weights",
          "detail": "Eqs. 45-47 define best = max J and worst = min J (maximisation) while the "
@@ -535,6 +542,13 @@ def _jsonable_fields(obj: Any) -> dict[str, Any]:
                 if not f.name.startswith("_")}
     return {k: v for k, v in vars(obj).items() if not k.startswith("_")
             and isinstance(v, int | float | str | tuple | list | bool)}
+
+
+def _repo_relative(path: Path) -> str:
+    try:
+        return str(Path(path).resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        return str(path)
 
 
 def _sets_summary(sets: Sequence[dict[str, float]]) -> dict[str, list[float]]:
@@ -571,7 +585,7 @@ def assumptions(inputs: BuildInputs, controllers: dict[str, Any]) -> dict[str, A
     scenarios, tuning = load_config()
     first = scenarios[CASES[0]]
     return {
-        "config_file": str(DEFAULT_CONFIG),
+        "config_file": _repo_relative(DEFAULT_CONFIG),
         "robot": _jsonable_fields(RobotParameters()),
         "robot_units": "SI: m, kg, kg m^2, N m s/rad",
         "trajectory": _jsonable_fields(first.trajectory),
