@@ -64,7 +64,7 @@ def plot_membership_functions(
     else:  # pragma: no cover - settings validation forbids it
         raise TypeError(f"not a partition: {part!r}")
     ax.set_xlim(-1.0, 1.0)
-    ax.set_ylim(0.0, 1.05)
+    ax.set_ylim(0.0, 1.2)
     ax.set_xlabel(_TITLES[variable] + " (normalised)")
     ax.set_ylabel("membership grade")
     ax.legend(ncol=len(part.labels), fontsize="small", loc="upper center", frameon=False)
@@ -77,12 +77,24 @@ def _surface(controller: Any, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return e, de, np.asarray(controller(e, de))
 
 
-def _draw(ax: Axes, e: np.ndarray, de: np.ndarray, z: np.ndarray, cmap: str, label: str) -> Any:
+def _draw(
+    ax: Axes,
+    e: np.ndarray,
+    de: np.ndarray,
+    z: np.ndarray,
+    cmap: str,
+    label: str,
+    centred: bool = False,
+) -> Any:
     if hasattr(ax, "plot_surface"):
         art = ax.plot_surface(e, de, z, cmap=cmap, linewidth=0, antialiased=True)
         ax.set_zlabel(label)
     else:
-        art = ax.contourf(e, de, z, levels=21, cmap=cmap)
+        levels: Any = 21
+        if centred:  # symmetric colour scale around 0
+            top = float(np.nanmax(np.abs(z))) or 1.0
+            levels = np.linspace(-top, top, 21)
+        art = ax.contourf(e, de, z, levels=levels, cmap=cmap)
         ax.set_aspect("equal")
     ax.set_xlabel("error $e$")
     ax.set_ylabel(r"error rate $\dot e$")
@@ -138,7 +150,7 @@ def plot_surface_difference(
         ax = Figure(figsize=(5.0, 4.0)).add_subplot()
     e, de, u1 = _surface(t1, n)
     _, _, u2 = _surface(it2, n)
-    art = _draw(ax, e, de, u2 - u1, "coolwarm", r"$u_{IT2} - u_{T1}$")
+    art = _draw(ax, e, de, u2 - u1, "coolwarm", r"$u_{IT2} - u_{T1}$", centred=True)
     if not hasattr(ax, "plot_surface"):
         ax.figure.colorbar(art, ax=ax, label=r"$u_{IT2} - u_{T1}$")
     ax.set_title("IT2 minus T1 control surface")

@@ -48,6 +48,8 @@ def validate_rule_table(
         If the table is not ``len(rate_labels)`` rows of ``len(error_labels)`` entries,
         or names an output label that the output partition does not have.
     """
+    if hasattr(table, "tolist") and not isinstance(table, str):
+        table = table.tolist()  # numpy array of labels
     if isinstance(table, str) or not isinstance(table, Sequence):
         raise ValueError("rule table must be a sequence of rows of labels")
     rows = tuple(tuple(row) if not isinstance(row, str) else (row,) for row in table)
