@@ -13,6 +13,12 @@ Type reducers here: ``brute_force`` (every switch point of eq. 38 by direct sums
 O(K^2)), ``closed_form`` (prefix sums, vectorised), ``km`` (paper Figure 8, data-dependent
 stopping), ``ekm`` (Wu and Mendel 2009, incremental sums), ``eiasc`` (Wu and Nie 2011).
 The iterative ones loop in Python per sample and also report their iteration counts.
+
+In the CasADi graphs (:mod:`fuzzy.inference`) the same reducers exist as: ``closed_form``
+(default), ``km`` (unrolled ``max_iterations`` times, NaN if not converged), ``ekm``
+(KM's update from EKM's initial switch points, unrolled likewise; the incremental-sum
+EKM with data-dependent stopping is the numpy one here) and ``eiasc`` (unrolled over all
+K - 1 positions, always exact).
 """
 
 from __future__ import annotations
@@ -36,6 +42,8 @@ __all__ = [
     "reduce_ekm",
     "reduce_eiasc",
     "REDUCERS",
+    "t1_aggregate",
+    "it2_aggregate",
     "t1_reference",
     "it2_reference",
 ]
@@ -339,6 +347,7 @@ def reduce_eiasc(
     return y_l, y_r, its
 
 
+#: Reducer name -> ``f(y, lower, upper) -> (y_l, y_r)``, each (N,) (iteration counts dropped).
 REDUCERS = {
     "brute_force": reduce_brute_force,
     "closed_form": reduce_closed_form,
