@@ -95,7 +95,11 @@ $(BUILD)/screenshot.png: $(REPORT_HTML)
 	$(CHROMIUM) --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
 		--disable-background-networking --disable-component-update --disable-sync \
 		--hide-scrollbars --user-data-dir=$$profile --window-size=1280,4000 \
-		--screenshot=$(abspath $@).tmp.png file://$(abspath $<); \
-	status=$$?; rm -rf $$profile; \
-	test $$status -eq 0 && test -s $(abspath $@).tmp.png && mv -f $(abspath $@).tmp.png $(abspath $@)
-	@echo "screenshot: $@"
+		--screenshot=$(abspath $@).tmp.png file://$(abspath $<) >$$profile.log 2>&1; \
+	status=$$?; \
+	if test $$status -eq 0 && test -s $(abspath $@).tmp.png; then \
+		mv -f $(abspath $@).tmp.png $(abspath $@); rm -rf $$profile $$profile.log; \
+	else \
+		cat $$profile.log >&2; rm -rf $$profile $$profile.log $(abspath $@).tmp.png; exit 1; \
+	fi
+	@echo "screenshot: $@ (1280 x 4000 px, the top of the page)"
