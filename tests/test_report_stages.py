@@ -368,3 +368,22 @@ def test_improvement_is_the_papers_formula():
     assert tables.improvement(0.1466, 0.0036) == pytest.approx(97.5443, abs=1e-3)
     assert np.isnan(tables.improvement(0.0, 1.0))
     assert np.isnan(tables.improvement(float("nan"), 1.0))
+
+
+def test_fmt_and_html_table_escape():
+    from reports.stages import render
+
+    assert render.fmt(None) == "—" and render.fmt(float("nan")) == "—"
+    assert render.fmt(True) == "yes" and render.fmt(3) == "3"
+    assert render.fmt(0.000123) == "1.230e-04" and render.fmt(12.3456) == "12.35"
+    tab = tables.table("t", "A <b> title", [tables.col("a", "x<y", "mm")], [{"a": "<script>"}])
+    out = render.html_table(tab)
+    assert "<script>" not in out and "&lt;script&gt;" in out and "id='table-t'" in out
+
+
+def test_render_refuses_without_results(tmp_path):
+    from reports.stages import render
+
+    with pytest.raises(FileNotFoundError, match="results.json"):
+        render.render_report(tmp_path)
+    assert not (tmp_path / "index.html").exists()
