@@ -240,7 +240,7 @@ def draw_deviation(inputs: BuildInputs) -> Figure:
 def draw_convergence(inputs: BuildInputs) -> Figure:
     """Draw the best cost per SSO iteration (and every evaluated cost), mm, log scale."""
     fig, ax = plt.subplots(figsize=(7.0, 4.5), layout="constrained")
-    for c in CONTROLLERS:
+    for offset, c in zip((-0.12, 0.12), CONTROLLERS, strict=True):
         tune = inputs.tune[c]
         scale = M_TO_MM if tune.get("cost_unit", "m") == "m" else 1.0
         hist = inputs.history.get(c)
@@ -248,7 +248,7 @@ def draw_convergence(inputs: BuildInputs) -> Figure:
             costs = np.asarray(hist["costs"], dtype=float) * scale
             it = np.asarray(hist.get("iteration", np.zeros_like(costs)), dtype=float)
             ok = np.isfinite(costs) & (costs > 0)
-            ax.scatter(it[ok], costs[ok], s=6, color=COLORS[c], alpha=0.3, linewidths=0)
+            ax.scatter(it[ok] + offset, costs[ok], s=6, color=COLORS[c], alpha=0.3, linewidths=0)
         best = np.asarray(tune["best_cost_history"], dtype=float) * scale
         ax.plot(np.arange(len(best)), best, "-o", color=COLORS[c], markersize=3,
                 label=f"{_label(c)} best so far")
@@ -319,9 +319,10 @@ def figure_specs() -> list[FigureSpec]:
                    "Control surfaces u = FLC(e, de) of the T1 and IT2 controllers on the "
                    "normalised inputs, and their difference (the paper shows none).", None),
         FigureSpec("sso_convergence", draw_convergence,
-                   "SSO convergence of both tunings: best cost so far per iteration "
-                   "(combined Cartesian RMSE on Case I, mm, log scale); dots are every "
-                   "evaluated spider. The paper shows no convergence curve.", None),
+                   "SSO convergence of both tunings: best tuning cost so far per iteration "
+                   "(the cost named on the axis, log scale); dots are every "
+                   "evaluated spider (T1 left, IT2 right of each iteration). The paper shows no "
+                   "convergence curve.", None),
     ]
     titles = {
         "xy": ("x-y path of both controllers against the desired square (black dashed), mm; "
