@@ -336,7 +336,7 @@ def figure_specs() -> list[FigureSpec]:
     draws = {"xy": draw_xy, "xt": draw_xt, "cart_err": draw_cartesian_errors,
              "joint_err": draw_joint_errors, "torque": draw_torques}
     for case in CASES:
-        extra = " Case II: 0.5 sin(10 t) N m on each active joint." if case == "II" else ""
+        extra = _disturbance_text(case)
         for key, draw in draws.items():
             specs.append(FigureSpec(
                 f"case{case}_{key}", _bind_case(draw, case),
@@ -352,6 +352,17 @@ def figure_specs() -> list[FigureSpec]:
         "(x, y in mm; active joints in degrees) vs s; its variance is the paper's "
         "robustness measure.", None, "II"))
     return specs
+
+
+def _disturbance_text(case: str) -> str:
+    """Describe the configured disturbance of ``case`` (empty when there is none)."""
+    from reports.scenarios import load_config
+
+    scenario = load_config()[0][case]
+    if scenario.disturbance_amplitude == 0.0:
+        return ""
+    amplitude, omega = scenario.disturbance_amplitude, scenario.disturbance_frequency
+    return f" Disturbance {amplitude:g} sin({omega:g} t) N m on each active joint."
 
 
 def _bind_case(draw: Callable[[BuildInputs, str], Figure], case: str
