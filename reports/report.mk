@@ -12,9 +12,12 @@
 #     -> DIR/tune_{t1,it2}.json (+ tune_*_history.npz)
 #   DIR/tune_C.json + model/ fuzzy/ scenarios + reports/stages/simulate.py
 #     -> DIR/sim_C_case{I,II}.json (+ .npz)                   for C in t1, it2
+#   reports/paper_data.json + model/ fuzzy/ scenarios + reports/stages/simulate.py
+#     -> DIR/papergains_C_case{I,II}.json (+ .npz)            the paper's gains, untuned
 #   sims + tunes + reports/stages/{figures,provenance}.py + paper_data.json + fuzzy/
 #     -> DIR/figures/manifest.json (+ *.png)
-#   sims + tunes + manifest + reports/stages/{tables,provenance}.py + paper_data.json
+#   sims + papergains sims + tunes + manifest + reports/stages/{tables,provenance}.py
+#     + paper_data.json
 #     + fuzzy/ + scenarios + model/parameters.py
 #     -> DIR/results.json
 #   results.json + manifest + reports/report.ipynb + reports/stages/render.py
@@ -54,6 +57,7 @@ RENDER_DEPS := reports/stages/render.py reports/report.ipynb $(wildcard reports/
 
 REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
 REPORT_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/sim_$(c)_case$(k).json))
+REPORT_PAPER_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/papergains_$(c)_case$(k).json))
 REPORT_MANIFEST := $(BUILD)/figures/manifest.json
 REPORT_RESULTS := $(BUILD)/results.json
 REPORT_HTML := $(BUILD)/index.html
@@ -75,10 +79,24 @@ $(BUILD)/sim_$(1)_case%.json: $(BUILD)/tune_$(1).json $(SIM_DEPS) | $(STAMP)
 endef
 $(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_SIM_RULE,$(c))))
 
+# The paper's own gains (its Tables 3-4, from reports/paper_data.json) on our model, untuned:
+# the evidence of whether the paper's ranking comes from its gains or from the fuzzy sets.
+REPORT_PAPER_GAINS_PY := import sys; from reports.stages.provenance import paper_gains_csv as g; \
+	print(g(sys.argv[1]))
+define REPORT_PAPER_SIM_RULE
+$(BUILD)/papergains_$(1)_case%.json: reports/paper_data.json reports/stages/provenance.py \
+		$(SIM_DEPS) | $(STAMP)
+	gains=$$$$($(PY) -c '$(REPORT_PAPER_GAINS_PY)' $(1)) && \
+	$(IT2RRR) simulate --controller $(1) --case $$* --gains $$$$gains \
+		--out $$(@:.json=.npz) --allow-infeasible
+endef
+$(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_PAPER_SIM_RULE,$(c))))
+
 $(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(FIGURES_DEPS) | $(STAMP)
 	$(IT2RRR) figures --build $(BUILD)
 
-$(REPORT_RESULTS): $(REPORT_SIMS) $(REPORT_TUNES) $(REPORT_MANIFEST) $(TABLES_DEPS) | $(STAMP)
+$(REPORT_RESULTS): $(REPORT_SIMS) $(REPORT_PAPER_SIMS) $(REPORT_TUNES) $(REPORT_MANIFEST) \
+		$(TABLES_DEPS) | $(STAMP)
 	$(IT2RRR) tables --build $(BUILD)
 
 $(REPORT_HTML): $(REPORT_RESULTS) $(REPORT_MANIFEST) $(RENDER_DEPS) | $(STAMP)

@@ -94,6 +94,13 @@ def write_synthetic_build(build: Path, seed: int = 0) -> Path:
             info = {"controller": c, "case": case, "gains": gains.tolist(), "feasible": True,
                     "reason": None, "wall_time_s": 0.05, "metrics": _metrics(arrays)}
             (build / f"sim_{c}_case{case}.json").write_text(json.dumps(info))
+            # the paper's gains: here T1 tracks better and IT2 is infeasible in Case II
+            arrays = dict(arrays, p=p_d + 0.3 * (arrays["p"] - p_d) * (10 if c == "it2" else 1))
+            np.savez(build / f"papergains_{c}_case{case}.npz", **arrays)
+            bad = c == "it2" and case == "II"
+            info = dict(info, gains=provenance.paper_gains(c), metrics=_metrics(arrays),
+                        feasible=not bad, reason="left the workspace at t = 0.2 s" if bad else None)
+            (build / f"papergains_{c}_case{case}.json").write_text(json.dumps(info))
     return build
 
 
@@ -208,7 +215,8 @@ def test_figures_fail_cleanly_without_inputs(tmp_path):
 def test_results_has_every_table_with_units(results):
     t = results["tables"]
     for key in ("table2", "table3", "table4", "table5", "table6", "table7", "table8",
-                "torque", "robustness", "small_signal", "tuning", "feasibility"):
+                "torque", "robustness", "small_signal", "tuning", "feasibility",
+                "gains_comparison"):
         assert key in t, key
         assert t[key]["rows"], key
         for column in t[key]["columns"]:
@@ -255,6 +263,22 @@ def test_claims_are_decided_with_numbers(results):
         assert "small_signal_gains" in claim["evidence"]
     # the synthetic IT2 has the smaller errors, torques and deviations everywhere
     assert all(c["holds"] for c in results["claims"])
+    # ... but not with the synthetic "paper" gains
+    paper = {c["id"]: c["with_paper_gains"] for c in results["claims"]}
+    assert paper["rmse_cartesian_caseI"]["holds"] is False
+    assert set(paper["rmse_joint_caseII"]["numbers"]) == {"theta_1", "theta_2", "theta_3",
+                                                          "combined"}
+
+
+def test_paper_gains_are_compared_and_infeasibility_reported(results):
+    rows = results["tables"]["gains_comparison"]["rows"]
+    assert {r["gains"] for r in rows} == {"ours (SSO)", "paper (Tables 3-4)"}
+    assert len(rows) == 8
+    feas = results["tables"]["feasibility"]["rows"]
+    assert len(feas) == 8
+    assert [r["reason"] for r in feas if not r["feasible"]] == ["left the workspace at t = 0.2 s"]
+    assert any("workspace" in r for r in results["evidence"]["infeasible_runs"])
+    assert provenance.paper_gains("it2")[7] == 0.279565
 
 
 def test_robustness_is_variance_of_deviation(build, results):

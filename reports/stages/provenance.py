@@ -103,10 +103,19 @@ class BuildInputs:
     tune: dict[str, dict[str, Any]] = field(default_factory=dict)
     history: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
     sims: dict[tuple[str, str], SimRun] = field(default_factory=dict)
+    #: The same simulations with the paper's own gains (Tables 3-4), when they were run.
+    paper_sims: dict[tuple[str, str], SimRun] = field(default_factory=dict)
 
     def sim(self, controller: str, case: str) -> SimRun:
         """Return the simulation of ``controller`` on ``case``."""
         return self.sims[(controller, case)]
+
+    def with_paper_gains(self) -> BuildInputs | None:
+        """Return these inputs with the paper-gain simulations in place of ours (or None)."""
+        if len(self.paper_sims) != len(CONTROLLERS) * len(CASES):
+            return None
+        return BuildInputs(build=self.build, tune=self.tune, history=self.history,
+                           sims=dict(self.paper_sims))
 
 
 def tune_path(build: Path, controller: str) -> Path:
@@ -171,12 +180,35 @@ def load_build(build: str | os.PathLike[str], *, require_history: bool = False) 
                 arrays=read_npz(sim_path(root, c, k)),
                 info=read_json(sim_path(root, c, k, ".json")),
             )
+            paper = paper_sim_path(root, c, k)
+            if paper.exists():
+                inputs.paper_sims[(c, k)] = SimRun(
+                    controller=c, case=k, arrays=read_npz(paper.with_suffix(".npz")),
+                    info=read_json(paper))
     return inputs
 
 
 def load_paper_data(path: Path = PAPER_DATA) -> dict[str, Any]:
     """Return the paper's published numbers (``reports/paper_data.json``)."""
     return json.loads(Path(path).read_text(encoding="utf-8"))
+
+
+def paper_gains(controller: str, paper: dict[str, Any] | None = None) -> list[float]:
+    """Return the paper's tuned gains of ``controller`` (Table 3 or 4), :data:`GAIN_NAMES` order."""
+    paper = paper if paper is not None else load_paper_data()
+    table = paper["table3" if controller == "t1" else "table4"]
+    rows = {r["key"]: r["value"] for r in table["rows"]}
+    return [float(rows[name]) for name in GAIN_NAMES]
+
+
+def paper_gains_csv(controller: str) -> str:
+    """Return :func:`paper_gains` as ``it2rrr simulate --gains`` expects it (comma-separated)."""
+    return ",".join(repr(g) for g in paper_gains(controller))
+
+
+def paper_sim_path(build: Path, controller: str, case: str, suffix: str = ".json") -> Path:
+    """Path of the simulation of ``controller`` on ``case`` with the paper's own gains."""
+    return Path(build) / f"papergains_{controller}_case{case}{suffix}"
 
 
 # --------------------------------------------------------------------------- provenance

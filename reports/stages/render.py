@@ -148,14 +148,23 @@ def claims_summary_html(results: dict[str, Any]) -> str:
     for c in results["claims"]:
         nums = "; ".join(f"{k}: T1 {fmt(v['t1'])}, IT2 {fmt(v['it2'])}"
                          for k, v in c["numbers"].items())
+        paper_gains = c.get("with_paper_gains")
         rows.append(f"<tr><td><a href='#claim-{esc(c['id'])}'>{esc(c['statement'])}</a></td>"
                     f"<td>{esc(c['paper_ref'])}</td>"
                     f"<td>{verdict(c['holds'], c['decidable'])}</td>"
-                    f"<td>{esc(nums)} <span class='unit'>[{esc(c['unit'])}]</span></td></tr>")
+                    + (f"<td>{verdict(paper_gains['holds'], paper_gains['decidable'])}</td>"
+                       if paper_gains else "<td>—</td>")
+                    + f"<td>{esc(nums)} <span class='unit'>[{esc(c['unit'])}]</span></td></tr>")
     held = sum(c["holds"] for c in results["claims"])
-    return (f"<p><b>{held} of {len(results['claims'])}</b> of the paper's claims hold on our "
-            "model.</p><div class='table-wrap' id='table-claims'><table><thead><tr>"
-            "<th>Claim</th><th>Paper</th><th>On our model</th><th>Numbers (ours)</th></tr>"
+    n = len(results["claims"])
+    text = f"<p><b>{held} of {n}</b> of the paper's claims hold on our model with our SSO gains."
+    if all(c.get("with_paper_gains") for c in results["claims"]):
+        held_paper = sum(c["with_paper_gains"]["holds"] for c in results["claims"])
+        text += (f" With the paper's own gains (its Tables 3-4) on our model, <b>{held_paper} of "
+                 f"{n}</b> hold.")
+    return (text + "</p><div class='table-wrap' id='table-claims'><table><thead><tr>"
+            "<th>Claim</th><th>Paper</th><th>Our model, our SSO gains</th>"
+            "<th>Our model, the paper's gains</th><th>Numbers (ours, our gains)</th></tr>"
             f"</thead><tbody>{''.join(rows)}</tbody></table></div>")
 
 
@@ -262,6 +271,15 @@ def claim_html(results: dict[str, Any], claim: dict[str, Any]) -> str:
         f"<td>{yes_no(claim['per_item'][k])}</td></tr>"
         for k, v in claim["numbers"].items())
     why = "Why it does not hold — evidence" if not claim["holds"] else "Evidence"
+    paper_gains = claim.get("with_paper_gains")
+    if paper_gains:
+        nums = "; ".join(f"{k}: T1 {fmt(v['t1'])}, IT2 {fmt(v['it2'])}"
+                         for k, v in paper_gains["numbers"].items())
+        alt = (f"<p>With the paper's own gains (Tables 3-4) on our model: "
+               f"{verdict(paper_gains['holds'], paper_gains['decidable'])} — {esc(nums)} "
+               f"<span class='unit'>[{esc(claim['unit'])}]</span>.</p>")
+    else:
+        alt = "<p>The paper's own gains were not simulated in this build.</p>"
     ev = "".join(f"<li>{esc(line)}</li>" for line in evidence_lines(results, claim))
     return (f"<section class='claim' id='claim-{esc(claim['id'])}'>"
             f"<h3>{esc(claim['statement'])} {verdict(claim['holds'], claim['decidable'])}</h3>"
@@ -269,7 +287,7 @@ def claim_html(results: dict[str, Any], claim: dict[str, Any]) -> str:
             f"<div class='table-wrap'><table><thead><tr><th>Item</th>"
             f"<th>T1 <span class='unit'>[{esc(claim['unit'])}]</span></th>"
             f"<th>IT2 <span class='unit'>[{esc(claim['unit'])}]</span></th><th>IT2 lower?</th>"
-            f"</tr></thead><tbody>{items}</tbody></table></div>"
+            f"</tr></thead><tbody>{items}</tbody></table></div>{alt}"
             f"<details{'' if claim['holds'] else ' open'}><summary>{why}</summary>"
             f"<ul>{ev}</ul></details></section>")
 
@@ -347,9 +365,14 @@ def closing_html(results: dict[str, Any]) -> str:
                          f"ours {esc(r['ours_improvement_pct'])} %).</li>")
     held = [c["statement"] for c in results["claims"] if c["holds"]]
     failed = [c["statement"] for c in results["claims"] if not c["holds"]]
-    return ("<p><b>Claims that hold on our model:</b> " + (esc(" ".join(held)) or "none")
-            + "</p><p><b>Claims that do not:</b> " + (esc(" ".join(failed)) or "none")
-            + f"</p><ul>{''.join(lines)}</ul>")
+    out = ("<p><b>Claims that hold on our model (our SSO gains):</b> "
+           + (esc(" ".join(held)) or "none")
+           + "</p><p><b>Claims that do not:</b> " + (esc(" ".join(failed)) or "none") + "</p>")
+    if all(c.get("with_paper_gains") for c in results["claims"]):
+        held_p = [c["statement"] for c in results["claims"] if c["with_paper_gains"]["holds"]]
+        out += ("<p><b>With the paper's own gains on our model, these hold:</b> "
+                + (esc(" ".join(held_p)) or "none") + "</p>")
+    return out + f"<ul>{''.join(lines)}</ul>"
 
 
 def banner_html(results: dict[str, Any]) -> str:

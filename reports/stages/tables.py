@@ -307,15 +307,66 @@ def tuning_table(inputs: BuildInputs) -> dict[str, Any]:
 
 def feasibility_table(inputs: BuildInputs) -> dict[str, Any]:
     """Return whether each simulation stayed feasible (and why not)."""
-    rows = [{"controller": LABELS[c], "case": k,
-             "feasible": bool(inputs.sim(c, k).info.get("feasible", False)),
-             "reason": inputs.sim(c, k).info.get("reason"),
-             "wall_time_s": inputs.sim(c, k).info.get("wall_time_s")}
-            for c in CONTROLLERS for k in CASES]
-    columns = [col("controller", "Controller", None), col("case", "Case", None),
+    runs = [("ours (SSO)", inputs.sims), ("paper (Tables 3-4)", inputs.paper_sims)]
+    rows = [{"gains": label, "controller": LABELS[c], "case": k,
+             "feasible": bool(sims[(c, k)].info.get("feasible", False)),
+             "reason": sims[(c, k)].info.get("reason"),
+             "wall_time_s": sims[(c, k)].info.get("wall_time_s")}
+            for label, sims in runs for c in CONTROLLERS for k in CASES if (c, k) in sims]
+    columns = [col("gains", "Gains", None), col("controller", "Controller", None),
+               col("case", "Case", None),
                col("feasible", "Feasible", None), col("reason", "Reason", None),
                col("wall_time_s", "Wall time", "s")]
     return table("feasibility", "Simulations", columns, rows)
+
+
+def gains_comparison_table(inputs: BuildInputs) -> dict[str, Any]:
+    """Return our model under our SSO gains beside our model under the paper's own gains."""
+    sources = [("ours (SSO)", inputs)]
+    with_paper = inputs.with_paper_gains()
+    if with_paper is not None:
+        sources.append(("paper (Tables 3-4)", with_paper))
+    rows = []
+    for label, source in sources:
+        for c in CONTROLLERS:
+            for k in CASES:
+                run = source.sim(c, k)
+                rows.append({
+                    "gains": label, "controller": LABELS[c], "case": k,
+                    "feasible": bool(run.info.get("feasible", False)),
+                    "rmse_x": run.metric("rmse_x") * M_TO_MM,
+                    "rmse_y": run.metric("rmse_y") * M_TO_MM,
+                    "rmse_cartesian": run.metric("rmse_cartesian") * M_TO_MM,
+                    "rmse_joint": run.metric("rmse_joint") * RAD_TO_DEG,
+                    "effort": sum(run.metric(f"effort_{j}") for j in (1, 2, 3)),
+                    "tau_peak": max(run.metric(f"tau_peak_{j}") for j in (1, 2, 3)),
+                    "chattering": max(run.metric(f"chattering_{j}") for j in (1, 2, 3)),
+                })
+    columns = [col("gains", "Gains", None), col("controller", "Controller", None),
+               col("case", "Case", None), col("feasible", "Feasible", None),
+               col("rmse_x", "RMSE x", "mm"), col("rmse_y", "RMSE y", "mm"),
+               col("rmse_cartesian", "RMSE combined", "mm"),
+               col("rmse_joint", "Joint RMSE combined", "deg"),
+               col("effort", "Effort, sum of joints", "N^2 m^2 s"),
+               col("tau_peak", "Peak |torque|, largest joint", "N m"),
+               col("chattering", "Chattering, largest joint", "N m")]
+    notes = ["'paper' rows: the paper's own tuned gains (its Tables 3-4) simulated on our model, "
+             "without any tuning; they show whether the paper's ranking depends on its gains "
+             "rather than on the type of the fuzzy sets."]
+    if with_paper is None:
+        notes.append("The paper-gain simulations were not run in this build.")
+    return table("gains_comparison", "Our model with our gains and with the paper's gains",
+                 columns, rows, paper_ref="Tables 3-4", notes=notes)
+
+
+def paper_gain_tables(paper: dict[str, Any], inputs: BuildInputs
+                      ) -> dict[str, dict[str, Any]] | None:
+    """Return Tables 5-8, torque and robustness recomputed with the paper's gains (or None)."""
+    with_paper = inputs.with_paper_gains()
+    if with_paper is None:
+        return None
+    return {**{f"table{n}": rmse_table(n, paper, with_paper) for n in (5, 6, 7, 8)},
+            "torque": torque_table(with_paper), "robustness": robustness_table(with_paper)}
 
 
 # --------------------------------------------------------------------------- evidence
@@ -431,6 +482,17 @@ def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any]) -> list[
     return out
 
 
+def attach_paper_gain_verdicts(ours: list[dict[str, Any]],
+                               with_paper: list[dict[str, Any]] | None) -> list[dict[str, Any]]:
+    """Add to each claim its verdict when both controllers use the paper's own gains."""
+    for i, claim in enumerate(ours):
+        other = with_paper[i] if with_paper is not None else None
+        claim["with_paper_gains"] = None if other is None else {
+            "holds": other["holds"], "decidable": other["decidable"],
+            "per_item": other["per_item"], "numbers": other["numbers"]}
+    return ours
+
+
 def evidence_summary(inputs: BuildInputs, tables: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """Collect the evidence used to explain the claims: gains on bounds, slopes, chattering."""
     bounds = {c: gains_at_bounds(inputs.tune[c]["gains"],
@@ -444,8 +506,10 @@ def evidence_summary(inputs: BuildInputs, tables: dict[str, dict[str, Any]]) -> 
     return {"gains_on_bounds": bounds, "small_signal_gains": ss,
             "small_signal_units": {"kp_small_signal": "N m/rad", "kd_small_signal": "N m s/rad"},
             "chattering_N_m": chat,
-            "infeasible_runs": [f"{r['controller']} case {r['case']}: {r['reason']}"
-                                for r in tables["feasibility"]["rows"] if not r["feasible"]]}
+            "infeasible_runs": [f"{r['controller']} case {r['case']} with {r['gains']} gains: "
+                                f"{r['reason']}"
+                                for r in tables["feasibility"]["rows"] if not r["feasible"]],
+            "paper_gains_simulated": inputs.with_paper_gains() is not None}
 
 
 # --------------------------------------------------------------------------- paper checks
@@ -644,8 +708,11 @@ def build_results(build: str | Path, controllers: dict[str, Any] | None = None
               **{f"table{n}": rmse_table(n, paper, inputs) for n in (5, 6, 7, 8)},
               "torque": torque_table(inputs), "robustness": robustness_table(inputs),
               "small_signal": small_signal_table(paper, inputs, controllers),
-              "tuning": tuning_table(inputs), "feasibility": feasibility_table(inputs)}
+              "tuning": tuning_table(inputs), "feasibility": feasibility_table(inputs),
+              "gains_comparison": gains_comparison_table(inputs)}
     evidence = evidence_summary(inputs, tables)
+    with_paper = paper_gain_tables(paper, inputs)
+    verdicts_paper = claims(with_paper, evidence) if with_paper is not None else None
     times = stage_wall_times(inputs)
     results = {
         "schema_version": SCHEMA_VERSION,
@@ -653,7 +720,7 @@ def build_results(build: str | Path, controllers: dict[str, Any] | None = None
         "units_interpretation": UNITS_INTERPRETATION,
         "improvement_formula": "(T1 - IT2) / T1 * 100",
         "tables": tables,
-        "claims": claims(tables, evidence),
+        "claims": attach_paper_gain_verdicts(claims(tables, evidence), verdicts_paper),
         "evidence": evidence,
         "paper_inconsistencies": paper_inconsistencies(paper),
         "assumptions": assumptions(inputs, controllers),
