@@ -200,6 +200,14 @@ def loop_lines(results: dict[str, Any]) -> list[str]:
         lines.append(f"The IT2 surface is flatter at the origin than the T1 surface (|dFLC/de| "
                      f"{fmt(s2)} vs {fmt(s1)}): with equal gains the IT2 loop would be "
                      f"{fmt(s1 / s2, 3)} times softer near zero error.")
+    pt1, pit2 = _small_signal(results, "t1", "paper"), _small_signal(results, "it2", "paper")
+    if pt1 and pit2:
+        pk = _pairs(pt1, pit2, "kp_small_signal")
+        it2_stiffer = [str(j + 1) for j, (a, b) in enumerate(pk) if b > a]
+        lines.append("With the paper's own gains the small-signal stiffness, T1 vs IT2, would be "
+                     f"{_joints(pk)} N m/rad: there the IT2 loop is the stiffer one on joint(s) "
+                     f"{', '.join(it2_stiffer) or 'none'} (the three chains are coupled at the "
+                     "end effector, so the stiffer joints also hold a softer one).")
     stiffer = [j + 1 for j, (a, b) in enumerate(kp) if a > b]
     if stiffer:
         lines.append(f"On joint(s) {', '.join(map(str, stiffer))} the tuned T1 loop is stiffer "
