@@ -411,3 +411,8 @@ def test_render_refuses_without_results(tmp_path):
     with pytest.raises(FileNotFoundError, match="results.json"):
         render.render_report(tmp_path)
     assert not (tmp_path / "index.html").exists()
+
+
+def test_paper_numbers_are_shown_exactly_as_printed(html):
+    for printed in ("0.279565", "33.5731", "94.3227", "0.064217", "97.571"):
+        assert f">{printed}<" in html, printed

@@ -106,7 +106,8 @@ def draw_xy(inputs: BuildInputs, case: str) -> Figure:
     ax.plot(ref[:, 0], ref[:, 1], label="desired", **DESIRED_STYLE)
     for c in CONTROLLERS:
         p = inputs.sim(c, case).arrays["p"] * M_TO_MM
-        ax.plot(p[:, 0], p[:, 1], color=COLORS[c], linewidth=1.0, label=_label(c))
+        width = 2.4 if c == CONTROLLERS[0] else 1.0  # the first drawn stays visible below
+        ax.plot(p[:, 0], p[:, 1], color=COLORS[c], linewidth=width, label=_label(c))
         ax.plot(p[0, 0], p[0, 1], "o", color=COLORS[c], markersize=4)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")

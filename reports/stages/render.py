@@ -71,6 +71,18 @@ def fmt(value: Any, digits: int = 4) -> str:
     return str(value)
 
 
+#: Columns that hold the paper's numbers as printed: shown exactly, never rounded.
+EXACT_COLUMNS: frozenset[str] = frozenset(
+    {"paper", "paper_t1", "paper_it2", "paper_improvement_printed_pct", "printed_pct"})
+
+
+def exact(value: Any) -> str:
+    """Format a transcribed number exactly as stored (shortest round-trip repr)."""
+    if isinstance(value, float) and math.isfinite(value):
+        return repr(value)
+    return fmt(value)
+
+
 def esc(text: Any) -> str:
     """HTML-escape ``text`` (formatted with :func:`fmt` when not a string)."""
     return html.escape(text if isinstance(text, str) else fmt(text))
@@ -80,6 +92,10 @@ def _header(column: dict[str, Any]) -> str:
     unit = column.get("unit")
     suffix = f" <span class='unit'>[{esc(unit)}]</span>" if unit else ""
     return f"<th>{esc(column['label'])}{suffix}</th>"
+
+
+def _cell(value: Any, key: str) -> str:
+    return html.escape(exact(value)) if key in EXACT_COLUMNS else esc(value)
 
 
 def html_table(tab: dict[str, Any], *, columns: Sequence[str] | None = None,
@@ -99,8 +115,8 @@ def html_table(tab: dict[str, Any], *, columns: Sequence[str] | None = None,
     ref = f" (paper: {tab['paper_ref']})" if tab.get("paper_ref") else ""
     cap = caption if caption is not None else f"{tab['title']}{ref}"
     head = "".join(_header(c) for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{esc(row.get(c['key']))}</td>" for c in cols)
-                   + "</tr>" for row in tab["rows"])
+    body = "".join("<tr>" + "".join(f"<td>{_cell(row.get(c['key']), c['key'])}</td>"
+                                    for c in cols) + "</tr>" for row in tab["rows"])
     notes = "".join(f"<li>{esc(n)}</li>" for n in tab.get("notes", []))
     return (f"<div class='table-wrap' id='table-{esc(tab['id'])}'>"
             f"<table><caption>{esc(cap)}</caption><thead><tr>{head}</tr></thead>"
@@ -331,8 +347,9 @@ def inconsistencies_html(results: dict[str, Any]) -> str:
         extra = ""
         if item["id"] == "improvement_percentages" and item.get("data"):
             rows = "".join(f"<tr><td>Table {d['table']}</td><td>{esc(d['row'])}</td>"
-                           f"<td>{esc(d['t1'])}</td><td>{esc(d['it2'])}</td>"
-                           f"<td>{esc(d['printed_pct'])}</td><td>{esc(d['recomputed_pct'])}</td>"
+                           f"<td>{esc(exact(d['t1']))}</td><td>{esc(exact(d['it2']))}</td>"
+                           f"<td>{esc(exact(d['printed_pct']))}</td>"
+                           f"<td>{esc(d['recomputed_pct'])}</td>"
                            "</tr>" for d in item["data"])
             extra = ("<div class='table-wrap'><table><thead><tr><th>Table</th><th>Row</th>"
                      "<th>T1</th><th>IT2</th><th>Printed <span class='unit'>[%]</span></th>"
@@ -367,9 +384,10 @@ def closing_html(results: dict[str, Any]) -> str:
             if r["paper_t1"] is None:
                 continue
             lines.append(f"<li>Table {n} ({esc(tab['case'])}), {esc(r['quantity'])}: paper T1 "
-                         f"{esc(r['paper_t1'])} / IT2 {esc(r['paper_it2'])}; ours T1 "
-                         f"{esc(r['ours_t1'])} / IT2 {esc(r['ours_it2'])} {esc(unit)} "
-                         f"(improvement: paper {esc(r['paper_improvement_printed_pct'])} %, "
+                         f"{esc(exact(r['paper_t1']))} / IT2 {esc(exact(r['paper_it2']))}; ours "
+                         f"T1 {esc(r['ours_t1'])} / IT2 {esc(r['ours_it2'])} {esc(unit)} "
+                         "(improvement: paper "
+                         f"{esc(exact(r['paper_improvement_printed_pct']))} %, "
                          f"ours {esc(r['ours_improvement_pct'])} %).</li>")
     held = [c["statement"] for c in results["claims"] if c["holds"]]
     failed = [c["statement"] for c in results["claims"] if not c["holds"]]
