@@ -266,6 +266,10 @@ def test_claims_are_decided_with_numbers(results):
     # ... but not with the synthetic "paper" gains
     paper = {c["id"]: c["with_paper_gains"] for c in results["claims"]}
     assert paper["rmse_cartesian_caseI"]["holds"] is False
+    # the synthetic paper-gain IT2 run of Case II is infeasible: those claims are undecidable
+    assert paper["rmse_joint_caseII"]["decidable"] is False
+    assert paper["rmse_joint_caseII"]["infeasible_runs"] == ["IT2 case II"]
+    assert paper["rmse_joint_caseI"]["decidable"] is True
     assert set(paper["rmse_joint_caseII"]["numbers"]) == {"theta_1", "theta_2", "theta_3",
                                                           "combined"}
 

@@ -299,14 +299,21 @@ def claim_html(results: dict[str, Any], claim: dict[str, Any]) -> str:
     if paper_gains:
         nums = "; ".join(f"{k}: T1 {fmt(v['t1'])}, IT2 {fmt(v['it2'])}"
                          for k, v in paper_gains["numbers"].items())
+        stopped = paper_gains.get("infeasible_runs") or []
         alt = (f"<p>With the paper's own gains (Tables 3-4) on our model: "
                f"{verdict(paper_gains['holds'], paper_gains['decidable'])} — {esc(nums)} "
-               f"<span class='unit'>[{esc(claim['unit'])}]</span>.</p>")
+               f"<span class='unit'>[{esc(claim['unit'])}]</span>"
+               + (f"; infeasible (stopped early): {esc(', '.join(stopped))}" if stopped else "")
+               + ".</p>")
     else:
         alt = "<p>The paper's own gains were not simulated in this build.</p>"
     ev = "".join(f"<li>{esc(line)}</li>" for line in evidence_lines(results, claim))
+    stopped = claim.get("infeasible_runs") or []
+    warn = (f"<p class='warning'>Undecidable: rests on infeasible run(s) {esc(', '.join(stopped))}"
+            ", stopped early (see the simulations table).</p>" if stopped else "")
     return (f"<section class='claim' id='claim-{esc(claim['id'])}'>"
             f"<h3>{esc(claim['statement'])} {verdict(claim['holds'], claim['decidable'])}</h3>"
+            f"{warn}"
             f"<p>Paper: {esc(claim['paper_ref'])}. Criterion: {esc(claim['criterion'])}.</p>"
             f"<div class='table-wrap'><table><thead><tr><th>Item</th>"
             f"<th>T1 <span class='unit'>[{esc(claim['unit'])}]</span></th>"

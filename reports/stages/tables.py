@@ -117,8 +117,9 @@ def table2(paper: dict[str, Any], inputs: BuildInputs) -> dict[str, Any]:
                 for r in rows)
     notes = ["The paper gives no PF and no seed (null)."]
     if quick:
-        notes.append("Our settings differ from the paper's: this is a reduced (QUICK) budget, "
-                     "not the paper's 30 spiders x 30 iterations.")
+        notes.append("Our settings differ from the paper's (a reduced budget such as "
+                     "make report QUICK=1, or a changed configuration): the tuned gains are not "
+                     "those of the paper's 30 spiders x 30 iterations.")
     columns = [col("parameter", "Parameter", None), col("paper", "Paper", "-"),
                *(col(f"ours_{c}", f"Ours ({LABELS[c]})", "-") for c in CONTROLLERS)]
     return table("table2", paper["table2"]["title"], columns, rows, paper_ref="Table 2",
@@ -435,17 +436,37 @@ def _lower(tab: dict[str, Any], keys: Sequence[str], t1: str = "ours_t1", it2: s
 
 
 def _claim(claim_id: str, statement: str, paper_ref: str, criterion: str, unit: str,
-           decided: dict[str, Any], evidence: dict[str, Any]) -> dict[str, Any]:
+           decided: dict[str, Any], evidence: dict[str, Any], infeasible: Sequence[str] = ()
+           ) -> dict[str, Any]:
     verdicts = list(decided["per_item"].values())
     return {"id": claim_id, "statement": statement, "paper_ref": paper_ref,
             "criterion": criterion, "unit": unit, "holds": _is_true(verdicts),
-            "decidable": all(v is not None for v in verdicts),
+            "decidable": all(v is not None for v in verdicts) and not infeasible,
+            "infeasible_runs": list(infeasible),
             "per_item": decided["per_item"], "numbers": decided["values"],
             "evidence": evidence}
 
 
-def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any]) -> list[dict[str, Any]]:
-    """Decide each of the paper's claims on our numbers; attach the numbers and evidence."""
+def _infeasible(feasible: dict[tuple[str, str], bool], cases: Sequence[str]) -> list[str]:
+    return [f"{LABELS[c]} case {k}" for c in CONTROLLERS for k in cases
+            if not feasible.get((c, k), True)]
+
+
+def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any],
+           feasible: dict[tuple[str, str], bool] | None = None) -> list[dict[str, Any]]:
+    """Decide each of the paper's claims on our numbers; attach the numbers and evidence.
+
+    Parameters
+    ----------
+    tables
+        Tables 5-8, ``torque`` and ``robustness`` (see :func:`build_results`).
+    evidence
+        The evidence summary attached to each claim.
+    feasible
+        ``{(controller, case): bool}``; a claim that rests on an infeasible run (a rollout
+        stopped early, whose metrics describe only its beginning) is marked not decidable.
+    """
+    feasible = feasible or {}
     out = []
     for number, case, space in ((5, "I", "cartesian"), (6, "I", "joint"),
                                 (7, "II", "cartesian"), (8, "II", "joint")):
@@ -456,7 +477,7 @@ def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any]) -> list[
             f"rmse_{space}_case{case}",
             f"IT2 has a lower {space} RMSE than T1 in Case {case}.", f"Table {number}",
             f"IT2 RMSE < T1 RMSE on every {'axis' if space == 'cartesian' else 'joint'} and "
-            "combined", unit, _lower(tab, keys), evidence))
+            "combined", unit, _lower(tab, keys), evidence, _infeasible(feasible, [case])))
     torque = tables["torque"]
     effort = {}
     for case in CASES:
@@ -469,7 +490,7 @@ def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any]) -> list[
                       "Figs 16, 21; Conclusions",
                       "IT2's effort (sum over the three joints of the integral of tau^2) < T1's, "
                       "in Case I and in Case II; per-joint RMS and peak in the torque table",
-                      "N^2 m^2 s", decided, evidence))
+                      "N^2 m^2 s", decided, evidence, _infeasible(feasible, CASES)))
     rob = tables["robustness"]
     out.append(_claim("robustness", "IT2 is more robust to the disturbance than T1.",
                       "Case II text; Conclusions",
@@ -478,7 +499,7 @@ def claims(tables: dict[str, dict[str, Any]], evidence: dict[str, Any]) -> list[
                       "mm^2 / deg^2", _lower({"rows": [dict(r, key=r["quantity"])
                                                        for r in rob["rows"]]},
                                              ["cartesian_total", "joint_total"], "t1", "it2"),
-                      evidence))
+                      evidence, _infeasible(feasible, CASES)))
     return out
 
 
@@ -489,6 +510,7 @@ def attach_paper_gain_verdicts(ours: list[dict[str, Any]],
         other = with_paper[i] if with_paper is not None else None
         claim["with_paper_gains"] = None if other is None else {
             "holds": other["holds"], "decidable": other["decidable"],
+            "infeasible_runs": other["infeasible_runs"],
             "per_item": other["per_item"], "numbers": other["numbers"]}
     return ours
 
@@ -680,6 +702,10 @@ def stage_wall_times(inputs: BuildInputs) -> dict[str, float | None]:
     return times
 
 
+def _feasibility(sims: dict[tuple[str, str], Any]) -> dict[tuple[str, str], bool]:
+    return {key: bool(run.info.get("feasible", False)) for key, run in sims.items()}
+
+
 def build_results(build: str | Path, controllers: dict[str, Any] | None = None
                   ) -> dict[str, Any]:
     """Compute every table, claim and note and write ``build/results.json``.
@@ -712,7 +738,8 @@ def build_results(build: str | Path, controllers: dict[str, Any] | None = None
               "gains_comparison": gains_comparison_table(inputs)}
     evidence = evidence_summary(inputs, tables)
     with_paper = paper_gain_tables(paper, inputs)
-    verdicts_paper = claims(with_paper, evidence) if with_paper is not None else None
+    verdicts_paper = (claims(with_paper, evidence, _feasibility(inputs.paper_sims))
+                      if with_paper is not None else None)
     times = stage_wall_times(inputs)
     results = {
         "schema_version": SCHEMA_VERSION,
@@ -720,7 +747,8 @@ def build_results(build: str | Path, controllers: dict[str, Any] | None = None
         "units_interpretation": UNITS_INTERPRETATION,
         "improvement_formula": "(T1 - IT2) / T1 * 100",
         "tables": tables,
-        "claims": attach_paper_gain_verdicts(claims(tables, evidence), verdicts_paper),
+        "claims": attach_paper_gain_verdicts(
+            claims(tables, evidence, _feasibility(inputs.sims)), verdicts_paper),
         "evidence": evidence,
         "paper_inconsistencies": paper_inconsistencies(paper),
         "assumptions": assumptions(inputs, controllers),
