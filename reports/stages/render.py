@@ -171,11 +171,12 @@ def claims_summary_html(results: dict[str, Any]) -> str:
                     + (f"<td>{verdict(paper_gains['holds'], paper_gains['decidable'])}</td>"
                        if paper_gains else "<td>—</td>")
                     + f"<td>{esc(nums)} <span class='unit'>[{esc(c['unit'])}]</span></td></tr>")
-    held = sum(c["holds"] for c in results["claims"])
+    held = sum(c["holds"] and c["decidable"] for c in results["claims"])
     n = len(results["claims"])
     text = f"<p><b>{held} of {n}</b> of the paper's claims hold on our model with our SSO gains."
     if all(c.get("with_paper_gains") for c in results["claims"]):
-        held_paper = sum(c["with_paper_gains"]["holds"] for c in results["claims"])
+        held_paper = sum(c["with_paper_gains"]["holds"] and c["with_paper_gains"]["decidable"]
+                         for c in results["claims"])
         text += (f" With the paper's own gains (its Tables 3-4) on our model, <b>{held_paper} of "
                  f"{n}</b> hold.")
     return (text + "</p><div class='table-wrap' id='table-claims'><table><thead><tr>"
@@ -396,13 +397,17 @@ def closing_html(results: dict[str, Any]) -> str:
                          "(improvement: paper "
                          f"{esc(exact(r['paper_improvement_printed_pct']))} %, "
                          f"ours {esc(r['ours_improvement_pct'])} %).</li>")
-    held = [c["statement"] for c in results["claims"] if c["holds"]]
-    failed = [c["statement"] for c in results["claims"] if not c["holds"]]
+    held = [c["statement"] for c in results["claims"] if c["holds"] and c["decidable"]]
+    failed = [c["statement"] for c in results["claims"] if not c["holds"] and c["decidable"]]
+    open_ = [c["statement"] for c in results["claims"] if not c["decidable"]]
     out = ("<p><b>Claims that hold on our model (our SSO gains):</b> "
            + (esc(" ".join(held)) or "none")
-           + "</p><p><b>Claims that do not:</b> " + (esc(" ".join(failed)) or "none") + "</p>")
+           + "</p><p><b>Claims that do not:</b> " + (esc(" ".join(failed)) or "none") + "</p>"
+           + ("<p><b>Undecidable (infeasible runs):</b> " + esc(" ".join(open_)) + "</p>"
+              if open_ else ""))
     if all(c.get("with_paper_gains") for c in results["claims"]):
-        held_p = [c["statement"] for c in results["claims"] if c["with_paper_gains"]["holds"]]
+        held_p = [c["statement"] for c in results["claims"]
+                  if c["with_paper_gains"]["holds"] and c["with_paper_gains"]["decidable"]]
         out += ("<p><b>With the paper's own gains on our model, these hold:</b> "
                 + (esc(" ".join(held_p)) or "none") + "</p>")
     return out + f"<ul>{''.join(lines)}</ul>"

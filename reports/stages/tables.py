@@ -778,7 +778,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 def run(args: argparse.Namespace) -> int:
     """Run the tables stage; print a one-line summary."""
     results = build_results(args.build)
-    held = sum(c["holds"] for c in results["claims"])
+    held = sum(c["holds"] and c["decidable"] for c in results["claims"])
     print(f"tables: {Path(args.build) / 'results.json'} "
           f"({len(results['tables'])} tables; {held}/{len(results['claims'])} of the paper's "
           f"claims hold on our model; "
