@@ -56,6 +56,8 @@ TABLES_DEPS := reports/stages/tables.py $(REPORT_COMMON_SRC) $(REPORT_FUZZY_SRC)
 RENDER_DEPS := reports/stages/render.py reports/report.ipynb $(wildcard reports/templates/*)
 
 REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
+REPORT_RIPPLE_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c)_ripple.json)
+REPORT_BEYOND := $(BUILD)/beyond.json
 REPORT_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/sim_$(c)_case$(k).json))
 REPORT_PAPER_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/papergains_$(c)_case$(k).json))
 REPORT_MANIFEST := $(BUILD)/figures/manifest.json
@@ -69,6 +71,15 @@ report: $(REPORT_HTML)
 # tune writes tune_C_history.npz first and tune_C.json last.
 $(BUILD)/tune_%.json: $(TUNE_DEPS) | $(STAMP)
 	$(IT2RRR) tune --controller $* --out $@ $(TUNE_FLAGS)
+
+# Beyond the paper: the same tuning on the ripple-limited cost (make picks this rule for
+# tune_C_ripple.json: its stem is the shorter), then the study that compares everything.
+$(BUILD)/tune_%_ripple.json: $(TUNE_DEPS) | $(STAMP)
+	$(IT2RRR) tune --controller $* --cost rmse_cartesian_ripple_limited --out $@ $(TUNE_FLAGS)
+
+$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) reports/stages/beyond.py $(SIM_DEPS) \
+		$(REPORT_COMMON_SRC) reports/stages/figures.py | $(STAMP)
+	$(IT2RRR) beyond --build $(BUILD)
 
 # simulate writes sim_C_caseK.npz first and the .json beside it last. An infeasible run is
 # an outcome the report shows (with its reason), so it does not stop the pipeline.
@@ -99,7 +110,7 @@ $(REPORT_RESULTS): $(REPORT_SIMS) $(REPORT_PAPER_SIMS) $(REPORT_TUNES) $(REPORT_
 		$(TABLES_DEPS) | $(STAMP)
 	$(IT2RRR) tables --build $(BUILD)
 
-$(REPORT_HTML): $(REPORT_RESULTS) $(REPORT_MANIFEST) $(RENDER_DEPS) | $(STAMP)
+$(REPORT_HTML): $(REPORT_RESULTS) $(REPORT_MANIFEST) $(REPORT_BEYOND) $(RENDER_DEPS) | $(STAMP)
 	$(IT2RRR) render --build $(BUILD)
 
 # A look at the page as a reader sees it. Installs Debian's chromium when missing (this

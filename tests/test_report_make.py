@@ -66,6 +66,12 @@ def test_make_report_quick_builds_everything(quick_build):
         assert f"id='fig-{entry['id']}'" in html or f'id="fig-{entry["id"]}"' in html
     for key in results["tables"]:
         assert f'id="table-{key}"' in html or f"id='table-{key}'" in html
+    beyond = json.loads((quick_build / "beyond.json").read_text())
+    assert len(beyond["findings"]) == 4
+    for key, tab in beyond["tables"].items():
+        assert tab["rows"] and f"id='table-{key}'" in html
+    for entry in beyond["figures"]:
+        assert f"id='fig-{entry['id']}'" in html
 
 
 def test_second_make_report_does_nothing(quick_build):
@@ -78,6 +84,7 @@ def test_changed_input_reruns_only_what_depends_on_it(quick_build):
     plan = _make("-n", "report", "QUICK=1", f"BUILD={quick_build}").stdout
     assert "it2rrr figures" in plan and "it2rrr tables" in plan and "it2rrr render" in plan
     assert "it2rrr tune" not in plan and "it2rrr simulate" not in plan
+    assert "it2rrr beyond" not in plan
     redo = _make("report", "QUICK=1", f"BUILD={quick_build}")
     assert redo.returncode == 0, redo.stdout[-4000:] + redo.stderr[-4000:]
     (quick_build / "results.json").touch()

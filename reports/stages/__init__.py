@@ -10,7 +10,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-STAGES = ("simulate", "tune", "figures", "tables", "render", "export")
+STAGES = ("simulate", "tune", "figures", "tables", "render", "export", "beyond")
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:

@@ -1,0 +1,347 @@
+"""``it2rrr beyond``: two questions the paper does not ask, answered on our model.
+
+1. *Does the ranking survive a cost that forbids chattering?* The paper's position-only
+   cost rewards gains that make the sampled loop chatter at the 2 kHz sampling rate. Both
+   controllers are tuned again with the same SSO budget and seed on
+   ``rmse_cartesian_ripple_limited`` (every joint's RMS torque change per control period at
+   most ``ripple_limit``, see :func:`reports.scenarios.cost`), and the four tuned
+   controllers are compared on Cases I and II.
+2. *Is IT2 more robust to model uncertainty?* The usual argument for type-2 sets. Each
+   tuned controller (and the paper's own gains) runs Case II on robots carrying an
+   end-effector payload the tuning never saw, and on robots whose links are 30 % heavier.
+
+Reads ``DIR/tune_{t1,it2}.json`` and ``DIR/tune_{t1,it2}_ripple.json``; writes
+``DIR/figures/beyond_*.png`` and, last, ``DIR/beyond.json`` (tables in the layout of
+``results.json``, a figure manifest, and findings as sentences).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import matplotlib.ticker
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from model import Robot3RRR  # noqa: E402
+from reports.scenarios import load_config, make_simulator, validate_gains  # noqa: E402
+from reports.stages import atomic_write_bytes, atomic_write_json  # noqa: E402
+from reports.stages.figures import COLORS  # noqa: E402
+from reports.stages.provenance import paper_gains  # noqa: E402
+
+KINDS = ("t1", "it2")
+LABEL = {"t1": "T1", "it2": "IT2"}
+PAYLOADS = (0.0, 0.25, 0.5, 1.0)  # kg at the end-effector
+HEAVY_LINKS = 1.3  # link-mass factor of the "heavier links" robot
+M_TO_MM = 1e3
+
+
+@dataclass(frozen=True)
+class GainSet:
+    """One gain vector under study: which controller, how it was obtained."""
+
+    kind: str
+    source: str  # "paper_cost", "ripple_cost" or "paper_gains"
+    gains: tuple[float, ...]
+
+    @property
+    def label(self) -> str:
+        """Row label for tables and legends."""
+        what = {
+            "paper_cost": "SSO, paper's cost",
+            "ripple_cost": "SSO, ripple-limited cost",
+            "paper_gains": "paper's Tables 3-4 gains",
+        }[self.source]
+        return f"{LABEL[self.kind]}, {what}"
+
+
+def _read_gains(path: Path, kind: str) -> tuple[float, ...]:
+    try:
+        tuned = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise SystemExit(f"it2rrr beyond: cannot read {path}: {error}") from None
+    if tuned.get("controller") != kind:
+        raise SystemExit(f"it2rrr beyond: {path} holds {tuned.get('controller')!r}, not {kind!r}")
+    return tuple(validate_gains(tuned["gains"]))
+
+
+def gain_sets(build: Path) -> list[GainSet]:
+    """Every gain vector studied: both SSO tunings and the paper's gains, for T1 and IT2."""
+    sets = []
+    for kind in KINDS:
+        sets.append(GainSet(kind, "paper_cost", _read_gains(build / f"tune_{kind}.json", kind)))
+        sets.append(
+            GainSet(kind, "ripple_cost", _read_gains(build / f"tune_{kind}_ripple.json", kind))
+        )
+        sets.append(GainSet(kind, "paper_gains", tuple(paper_gains(kind))))
+    return sets
+
+
+def _summary(result) -> dict[str, float | bool]:
+    if not result.feasible:
+        return {"feasible": False}
+    m = result.metrics
+    return {
+        "feasible": True,
+        "rmse_cartesian": m["rmse_cartesian"][0],
+        "rmse_joint": m["rmse_joint"][0],
+        "ripple": max(m[f"chattering_{i}"][0] for i in (1, 2, 3)),
+        "tau_rms": max(m[f"tau_rms_{i}"][0] for i in (1, 2, 3)),
+        "effort": sum(m[f"effort_{i}"][0] for i in (1, 2, 3)),
+    }
+
+
+def _run_all(sets: list[GainSet], scenarios, robots: dict[str, Robot3RRR]) -> dict:
+    """Simulate every gain set on every (robot, case); one compiled rollout per robot/kind."""
+    runs: dict[tuple[str, str, str, str], dict] = {}
+    series: dict[tuple[str, str], Any] = {}
+    for robot_name, robot in robots.items():
+        for kind in KINDS:
+            members = [s for s in sets if s.kind == kind]
+            gains = np.array([s.gains for s in members])
+            cases = ("I", "II") if robot_name == "nominal" else ("II",)
+            for case in cases:
+                simulator = make_simulator(kind, scenarios[case], robot=robot)
+                for member, result in zip(members, simulator.simulate_batch(gains), strict=True):
+                    runs[(robot_name, case, kind, member.source)] = _summary(result)
+                    if robot_name == "nominal" and case == "I":
+                        series[(kind, member.source)] = result
+    return {"runs": runs, "series": series}
+
+
+def _col(key: str, label: str, unit: str | None) -> dict[str, Any]:
+    return {"key": key, "label": label, "unit": unit}
+
+
+def _mm(run: dict) -> float | None:
+    return run["rmse_cartesian"] * M_TO_MM if run.get("feasible") else None
+
+
+def costs_table(sets: list[GainSet], runs: dict, ripple_limit: float) -> dict[str, Any]:
+    """The six gain sets on the nominal robot, Cases I and II."""
+    rows = []
+    for s in sets:
+        one, two = (
+            runs[("nominal", "I", s.kind, s.source)],
+            runs[("nominal", "II", s.kind, s.source)],
+        )
+        rows.append(
+            {
+                "gains": s.label,
+                "rmse_I": _mm(one),
+                "rmse_II": _mm(two),
+                "ripple_I": one.get("ripple"),
+                "tau_rms_I": one.get("tau_rms"),
+                "effort_I": one.get("effort"),
+                "within_limit": bool(one.get("feasible") and one["ripple"] <= ripple_limit),
+            }
+        )
+    columns = [
+        _col("gains", "Gains", None),
+        _col("rmse_I", "Case I RMSE", "mm"),
+        _col("rmse_II", "Case II RMSE", "mm"),
+        _col("ripple_I", "Case I torque ripple (worst joint)", "N m"),
+        _col("tau_rms_I", "Case I RMS torque (worst joint)", "N m"),
+        _col("effort_I", "Case I effort (sum of joints)", "N^2 m^2 s"),
+        _col("within_limit", f"Ripple <= {ripple_limit:g} N m", None),
+    ]
+    return {
+        "id": "beyond_costs",
+        "title": "Tuned with the paper's cost, with the ripple-limited cost, and the paper's gains",
+        "paper_ref": None,
+        "columns": columns,
+        "rows": rows,
+        "notes": [
+            "Torque ripple: RMS change of a joint's torque from one 0.5 ms control period to "
+            "the next (the chattering measure), worst of the three joints.",
+            "Both SSO tunings use the paper's Table 2 budget and the same seed; only the cost "
+            "differs.",
+        ],
+    }
+
+
+def robustness_table(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RRR]):
+    """Case II RMSE on robots the tuning never saw, and the relative degradation."""
+    columns = [_col("gains", "Gains", None)]
+    for name in robots:
+        columns.append(_col(name, f"RMSE, {name}", "mm"))
+    columns.append(_col("worst_increase", "Worst increase over nominal", "%"))
+    rows = []
+    for s in sets:
+        row: dict[str, Any] = {"gains": s.label}
+        values = {}
+        for name in robots:
+            values[name] = _mm(runs[(name, "II", s.kind, s.source)])
+            row[name] = values[name]
+        others = [v for k, v in values.items() if k != "nominal"]
+        if values["nominal"] is not None and all(v is not None for v in others):
+            row["worst_increase"] = 100.0 * (max(others) / values["nominal"] - 1.0)
+        else:
+            row["worst_increase"] = None
+        rows.append(row)
+    return {
+        "id": "beyond_robustness",
+        "title": "Case II on robots the tuning never saw: end-effector payloads, heavier links",
+        "paper_ref": None,
+        "columns": columns,
+        "rows": rows,
+        "notes": [
+            f"'payload m kg': a point mass m at the end-effector; 'links x{HEAVY_LINKS:g}': "
+            f"every link {100 * (HEAVY_LINKS - 1):.0f} % heavier (inertias scale with it). "
+            "All gains were tuned on the nominal robot.",
+            "An empty cell is a rollout that left the workspace or diverged.",
+        ],
+    }
+
+
+def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> list[str]:
+    """The two questions answered in sentences, from the numbers."""
+    out = []
+    for source, what in (
+        ("paper_cost", "the paper's cost"),
+        ("ripple_cost", "the ripple-limited cost"),
+    ):
+        for case in ("I", "II"):
+            t1 = runs[("nominal", case, "t1", source)]
+            it2 = runs[("nominal", case, "it2", source)]
+            if not (t1.get("feasible") and it2.get("feasible")):
+                out.append(f"Tuned with {what}, Case {case}: a rollout is infeasible.")
+                continue
+            better = "IT2" if it2["rmse_cartesian"] < t1["rmse_cartesian"] else "T1"
+            out.append(
+                f"Tuned with {what}, Case {case}: {better} has the lower Cartesian RMSE "
+                f"(T1 {t1['rmse_cartesian'] * M_TO_MM:.4g} mm, IT2 "
+                f"{it2['rmse_cartesian'] * M_TO_MM:.4g} mm; worst-joint torque ripple T1 "
+                f"{t1['ripple']:.3g} N m, IT2 {it2['ripple']:.3g} N m)."
+            )
+    return out
+
+
+def draw_payload(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RRR]) -> plt.Figure:
+    """Case II RMSE against payload for every gain set."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
+    styles = {"paper_cost": "-", "ripple_cost": "--", "paper_gains": ":"}
+    payload_names = [n for n in robots if n.startswith("payload") or n == "nominal"]
+    masses = [robots[n].params.end_effector_mass for n in payload_names]
+    for s in sets:
+        values = [_mm(runs[(n, "II", s.kind, s.source)]) for n in payload_names]
+        values = [np.nan if v is None else v for v in values]
+        ax.plot(masses, values, styles[s.source], marker="o", color=COLORS[s.kind], label=s.label)
+    ax.set_xlabel("end-effector payload m_e [kg]")
+    ax.set_ylabel("Case II Cartesian RMSE [mm]")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def draw_ripple_torques(series: dict) -> plt.Figure:
+    """Joint-1 torque over 20 ms, tuned with each cost: what the ripple limit removes."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=False, layout="constrained")
+    for ax, source, title in zip(
+        axes, ("paper_cost", "ripple_cost"), ("paper's cost", "ripple-limited cost"), strict=True
+    ):
+        for kind in KINDS:
+            result = series[(kind, source)]
+            window = (result.t >= 1.0) & (result.t < 1.02)
+            ax.step(result.t[window], result.tau[window, 0], where="post", color=COLORS[kind],
+                    label=LABEL[kind])  # fmt: skip
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+        ax.set_title(f"tuned with the {title}")
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("joint 1 torque tau_1 [N m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def _save(fig: plt.Figure, path: Path) -> None:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def build_beyond(build: str | Path) -> Path:
+    """Run the study and write ``build/beyond.json`` (and its figures); return that path."""
+    start = time.perf_counter()
+    build = Path(build)
+    scenarios, tuning = load_config()
+    sets = gain_sets(build)
+    nominal = Robot3RRR()
+    robots = {"nominal": nominal}
+    for m in PAYLOADS[1:]:
+        robots[f"payload {m:g} kg"] = Robot3RRR(nominal.params.replace(end_effector_mass=m))
+    robots[f"links x{HEAVY_LINKS:g}"] = Robot3RRR(
+        nominal.params.replace(
+            active_link_mass=HEAVY_LINKS * nominal.params.active_link_mass,
+            passive_link_mass=HEAVY_LINKS * nominal.params.passive_link_mass,
+        )
+    )
+    simulated = _run_all(sets, scenarios, robots)
+    runs = simulated["runs"]
+    figures = [
+        {
+            "id": "beyond_payload",
+            "file": "beyond_payload.png",
+            "caption": "Case II Cartesian RMSE of every tuned controller against an end-effector "
+            "payload it was not tuned for (log scale). Solid: SSO with the paper's cost; dashed: "
+            "SSO with the ripple-limited cost; dotted: the paper's published gains.",
+        },
+        {
+            "id": "beyond_ripple_torque",
+            "file": "beyond_ripple_torque.png",
+            "caption": "Joint-1 torque over 20 ms of Case I (held over each 0.5 ms period): "
+            "tuned with the paper's position-only cost (left) and with the ripple-limited "
+            "cost (right).",
+        },
+    ]
+    _save(draw_payload(sets, runs, robots), build / "figures" / "beyond_payload.png")
+    _save(draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png")
+    result = {
+        "ripple_limit": tuning.ripple_limit,
+        "ripple_limit_unit": "N m",
+        "tables": {
+            "beyond_costs": costs_table(sets, runs, tuning.ripple_limit),
+            "beyond_robustness": robustness_table(sets, runs, robots),
+        },
+        "figures": figures,
+        "findings": findings(sets, runs, tuning.ripple_limit),
+        "gain_sets": [
+            {"controller": s.kind, "source": s.source, "gains": list(s.gains)} for s in sets
+        ],
+        "wall_time_s": time.perf_counter() - start,
+    }
+    path = build / "beyond.json"
+    atomic_write_json(path, result)
+    return path
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``beyond``."""
+    parser = subparsers.add_parser(
+        "beyond",
+        help="beyond the paper: chattering-free tuning and robustness to payload",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study; return the exit status."""
+    start = time.perf_counter()
+    path = build_beyond(args.build)
+    print(f"beyond: {path} ({time.perf_counter() - start:.1f} s)")
+    return 0
