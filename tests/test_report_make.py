@@ -69,9 +69,9 @@ def test_make_report_quick_builds_everything(quick_build):
     beyond = json.loads((quick_build / "beyond.json").read_text())
     assert len(beyond["findings"]) == 4
     for key, tab in beyond["tables"].items():
-        assert tab["rows"] and f"id='table-{key}'" in html
+        assert tab["rows"] and f'id="table-{key}"' in html
     for entry in beyond["figures"]:
-        assert f"id='fig-{entry['id']}'" in html
+        assert f'id="fig-{entry["id"]}"' in html
 
 
 def test_second_make_report_does_nothing(quick_build):
