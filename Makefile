@@ -18,8 +18,12 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m pytest -q
 
-bench: $(STAMP)
+# The benchmarks' comparators (scipy, pyit2fls) are installed only for them.
+$(VENV)/.bench-installed: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+bench: $(VENV)/.bench-installed
 	$(PY) -m benchmarks
 
 lint: $(STAMP)
