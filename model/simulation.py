@@ -8,8 +8,10 @@ is one CasADi Function: a single control period is built on SX, repeated with
 The control law is any ``casadi.Function`` with inputs ``(e, de, gains)`` and output
 ``tau``: ``e = theta_desired - theta_measured`` (3,), rad, wrapped to (-pi, pi];
 ``de`` its rate (3,), rad/s; ``gains`` (n_gains,); ``tau`` (3,), N m on the active joints.
-This module knows nothing of fuzzy logic: a PD, a computed-torque or a fuzzy law plugs in
-the same way.
+A law may take a fourth input, ``context`` (10,): ``[p; v; p_d; v_d; a_d]``, the measured
+and desired end-effector position (m), velocity (m/s) and desired acceleration (m/s^2), for
+model-based laws such as :func:`computed_torque_law`. This module knows nothing of fuzzy
+logic: a PD, a computed-torque or a fuzzy law plugs in the same way.
 
 A rollout that leaves the workspace, comes within ``min_singularity_margin`` of a
 singularity or diverges is frozen at its last valid state from then on and flagged
@@ -29,7 +31,13 @@ from model.integrator import rk4_step
 from model.metrics import tracking_metrics
 from model.trajectory import WaypointTrajectory
 
-__all__ = ["LoopSettings", "SimulationResult", "ClosedLoopSimulator", "build_step"]
+__all__ = [
+    "LoopSettings",
+    "SimulationResult",
+    "ClosedLoopSimulator",
+    "build_step",
+    "computed_torque_law",
+]
 
 
 @dataclass(frozen=True)
@@ -90,15 +98,17 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     Returns
     -------
     casadi.Function
-        ``step(x, theta_d, dtheta_d, d, gains) -> (x_next, p, theta_a, tau, alive)`` with
-        ``x = [p; v; alive]`` (5,): position (m), velocity (m/s) and a 0/1 flag; the other
-        outputs describe the state at the start of the period.
+        ``step(x, theta_d, dtheta_d, ref, d, gains) -> (x_next, p, theta_a, tau, alive)``
+        with ``x = [p; v; alive]`` (5,): position (m), velocity (m/s) and a 0/1 flag;
+        ``ref = [p_d; v_d; a_d]`` (6,) the desired end-effector motion; the other outputs
+        describe the state at the start of the period.
     """
     _check_law(control_law)
     n_gains = control_law.size1_in(2)
     x = ca.SX.sym("x", 5)
     theta_d = ca.SX.sym("theta_d", 3)
     dtheta_d = ca.SX.sym("dtheta_d", 3)
+    ref = ca.SX.sym("ref", 6)
     d = ca.SX.sym("d", 3)
     gains = ca.SX.sym("gains", n_gains)
     p, v, alive = x[0:2], x[2:4], x[4]
@@ -106,7 +116,10 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     j_a, _ = robot.jacobians(p)
     e = _wrap(theta_d - theta_a)
     de = dtheta_d - j_a @ v
-    tau = control_law(e, de, gains)
+    if control_law.n_in() == 4:
+        tau = control_law(e, de, gains, ca.vertcat(p, v, ref))
+    else:
+        tau = control_law(e, de, gains)
     integrate = rk4_step(robot.state_derivative, settings.substeps)
     x_new = integrate(x[0:4], tau + d, settings.control_period)
     margin, _ = robot.singularity_margin(x_new[0:2])
@@ -116,20 +129,54 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     x_next = ca.vertcat(ca.if_else(ok, x_new, x[0:4]), ok)
     return ca.Function(
         "closed_loop_step",
-        [x, theta_d, dtheta_d, d, gains],
+        [x, theta_d, dtheta_d, ref, d, gains],
         [x_next, p, theta_a, tau, alive],
-        ["x", "theta_d", "dtheta_d", "d", "gains"],
+        ["x", "theta_d", "dtheta_d", "ref", "d", "gains"],
         ["x_next", "p", "theta_a", "tau", "alive"],
+    )
+
+
+def computed_torque_law(robot) -> ca.Function:
+    """A task-space computed-torque law: the model-based baseline.
+
+    ``tau = inverse_dynamics(p, v, a_d + k_p (p_d - p) + k_d (v_d - v))``, the minimum-norm
+    torques that give the end-effector the commanded acceleration, so that with an exact
+    model and continuous control the error obeys ``e'' + k_d e' + k_p e = 0``.
+
+    Parameters
+    ----------
+    robot : model.Robot3RRR
+        The model the law inverts (it may differ from the simulated plant).
+
+    Returns
+    -------
+    casadi.Function
+        ``(e, de, gains, context) -> tau`` with ``gains = [k_p (1/s^2), k_d (1/s)]`` and
+        ``context = [p; v; p_d; v_d; a_d]`` (see the module docstring); ``e`` and ``de`` are
+        unused.
+    """
+    e, de = ca.SX.sym("e", 3), ca.SX.sym("de", 3)
+    gains, context = ca.SX.sym("gains", 2), ca.SX.sym("context", 10)
+    p, v, p_d, v_d, a_d = (context[i : i + 2] for i in range(0, 10, 2))
+    command = a_d + gains[0] * (p_d - p) + gains[1] * (v_d - v)
+    tau = robot.inverse_dynamics(p, v, command, 0.0)
+    return ca.Function(
+        "computed_torque", [e, de, gains, context], [tau], ["e", "de", "gains", "context"], ["tau"]
     )
 
 
 def _check_law(control_law: ca.Function) -> None:
     if not isinstance(control_law, ca.Function):
         raise TypeError(f"control_law must be a casadi.Function, got {type(control_law)!r}")
-    if control_law.n_in() != 3 or control_law.n_out() < 1:
+    if control_law.n_in() not in (3, 4) or control_law.n_out() < 1:
         raise ValueError(
-            "control_law must take (e, de, gains) and return tau first, got "
-            f"inputs {control_law.name_in()} and outputs {control_law.name_out()}"
+            "control_law must take (e, de, gains) or (e, de, gains, context) and return tau "
+            f"first, got inputs {control_law.name_in()} and outputs {control_law.name_out()}"
+        )
+    if control_law.n_in() == 4 and control_law.sparsity_in(3).shape != (10, 1):
+        raise ValueError(
+            "control_law input 3 (context) must have shape (10, 1), "
+            f"got {control_law.sparsity_in(3).shape}"
         )
     for i, name in enumerate(("e", "de")):
         if control_law.sparsity_in(i).shape != (3, 1):
@@ -252,8 +299,9 @@ class ClosedLoopSimulator:
         if self.n_steps < 1:
             raise ValueError(f"duration {duration} s is shorter than one control period ({h} s)")
         self.t = np.arange(self.n_steps) * h
-        p_d, v_d, _ = trajectory.sample(self.t)
+        p_d, v_d, a_d = trajectory.sample(self.t)
         self.p_desired = p_d
+        self.reference = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
         self.theta_desired, self.dtheta_desired = _desired_joints(robot, p_d, v_d)
         if disturbance is None:
             self.disturbance = np.zeros((self.n_steps, 3))
@@ -299,6 +347,7 @@ class ClosedLoopSimulator:
             np.tile(self._x0[:, None], (1, n)),
             np.tile(self.theta_desired.T, (1, n)),
             np.tile(self.dtheta_desired.T, (1, n)),
+            np.tile(self.reference.T, (1, n)),
             np.tile(self.disturbance.T, (1, n)),
             gains.T,
         )
@@ -318,7 +367,12 @@ class ClosedLoopSimulator:
         rows = []
         for k in range(self.n_steps):
             x_next, p, theta, tau, alive = self.step(
-                x, self.theta_desired[k], self.dtheta_desired[k], self.disturbance[k], gains
+                x,
+                self.theta_desired[k],
+                self.dtheta_desired[k],
+                self.reference[k],
+                self.disturbance[k],
+                gains,
             )
             rows.append((_flat(p), _flat(theta), _flat(tau), float(alive)))
             x = _flat(x_next)
@@ -377,15 +431,16 @@ def _rollout_function(step: ca.Function, n_steps: int, n_gains: int) -> ca.Funct
     x0 = ca.MX.sym("x0", 4)
     theta_d = ca.MX.sym("theta_d", 3, n_steps)
     dtheta_d = ca.MX.sym("dtheta_d", 3, n_steps)
+    ref = ca.MX.sym("ref", 6, n_steps)
     d = ca.MX.sym("d", 3, n_steps)
     gains = ca.MX.sym("gains", n_gains)
     _, p, theta, tau, alive = accumulate(
-        ca.vertcat(x0, 1), theta_d, dtheta_d, d, ca.repmat(gains, 1, n_steps)
+        ca.vertcat(x0, 1), theta_d, dtheta_d, ref, d, ca.repmat(gains, 1, n_steps)
     )
     return ca.Function(
         f"closed_loop_rollout_{n_steps}",
-        [x0, theta_d, dtheta_d, d, gains],
+        [x0, theta_d, dtheta_d, ref, d, gains],
         [p, theta, tau, alive],
-        ["x0", "theta_d", "dtheta_d", "d", "gains"],
+        ["x0", "theta_d", "dtheta_d", "ref", "d", "gains"],
         ["p", "theta_a", "tau", "alive"],
     )

@@ -28,7 +28,7 @@ def _runs():
 
 def test_findings_name_the_better_controller_per_cost_and_case():
     lines = findings(SETS, _runs(), 0.05)
-    assert len(lines) == 4
+    assert len(lines) == 4  # no baseline among SETS
     assert lines[0].startswith("Tuned with the paper's cost, Case I: T1 has the lower")
     assert lines[2].startswith("Tuned with the ripple-limited cost, Case I: IT2 has the lower")
 

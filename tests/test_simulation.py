@@ -120,3 +120,33 @@ def test_bad_inputs_get_clear_errors(pd_sim):
         LoopSettings(substeps=0)
     with pytest.raises(ValueError, match="control_period"):
         LoopSettings(control_period=-1.0)
+
+
+def test_computed_torque_law_tracks_and_rejects_the_disturbance():
+    from model.simulation import computed_torque_law
+
+    def disturbance(t):
+        return np.repeat(0.5 * np.sin(10 * t)[:, None], 3, axis=1)
+
+    omega = 2 * np.pi * 20.0  # 20 Hz bandwidth, critically damped
+    gains = [omega**2, 2 * omega]
+    exact = ClosedLoopSimulator(ROBOT, computed_torque_law(ROBOT), SQUARE).simulate(gains)
+    assert exact.feasible and exact.metrics["rmse_cartesian"][0] < 1e-6  # ZOH only
+    disturbed = ClosedLoopSimulator(
+        ROBOT, computed_torque_law(ROBOT), SQUARE, disturbance=disturbance
+    ).simulate(gains)
+    # 0.5 N m through a 1.5 kg task-space inertia and a 20 Hz loop: about 1e-5 m.
+    assert 1e-6 < disturbed.metrics["rmse_cartesian"][0] < 1e-4
+    wrong_model = Robot3RRR(end_effector_mass=0.5)  # the law believes in a payload
+    mismatched = ClosedLoopSimulator(ROBOT, computed_torque_law(wrong_model), SQUARE)
+    assert (
+        mismatched.simulate(gains).metrics["rmse_cartesian"][0]
+        > 10 * exact.metrics["rmse_cartesian"][0]
+    )
+
+
+def test_context_input_must_have_the_documented_shape():
+    e, de, k, c = (ca.SX.sym(n, s) for n, s in (("e", 3), ("de", 3), ("k", 1), ("c", 4)))
+    bad = ca.Function("bad", [e, de, k, c], [e * k + c[0]])
+    with pytest.raises(ValueError, match="context"):
+        build_step(ROBOT, bad, LoopSettings())

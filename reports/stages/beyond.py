@@ -10,6 +10,11 @@
    tuned controller (and the paper's own gains) runs Case II on robots carrying an
    end-effector payload the tuning never saw, and on robots whose links are 30 % heavier.
 
+Beside them, a model-based baseline: task-space computed torque
+(:func:`model.simulation.computed_torque_law`) on the nominal model, critically damped at a
+20 Hz bandwidth (k_p = (2 pi 20)^2 1/s^2, k_d = 2 (2 pi 20) 1/s), sampled like the others;
+on the perturbed robots its model is wrong, as the fuzzy controllers' tuning is.
+
 Reads ``DIR/tune_{t1,it2}.json`` and ``DIR/tune_{t1,it2}_ripple.json``; writes
 ``DIR/figures/beyond_*.png`` and, last, ``DIR/beyond.json`` (tables in the layout of
 ``results.json``, a figure manifest, and findings as sentences).
@@ -33,13 +38,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from model import Robot3RRR  # noqa: E402
+from model.simulation import ClosedLoopSimulator, computed_torque_law  # noqa: E402
 from reports.scenarios import load_config, make_simulator, validate_gains  # noqa: E402
 from reports.stages import atomic_write_bytes, atomic_write_json  # noqa: E402
 from reports.stages.figures import COLORS  # noqa: E402
 from reports.stages.provenance import paper_gains  # noqa: E402
 
 KINDS = ("t1", "it2")
-LABEL = {"t1": "T1", "it2": "IT2"}
+LABEL = {"t1": "T1", "it2": "IT2", "ct": "Computed torque"}
+CT_BANDWIDTH = 2 * np.pi * 20.0  # rad/s
+CT_GAINS = (CT_BANDWIDTH**2, 2 * CT_BANDWIDTH)  # k_p (1/s^2), k_d (1/s): critically damped
+COLOR = {"ct": "0.35"}
 PAYLOADS = (0.0, 0.25, 0.5, 1.0)  # kg at the end-effector
 HEAVY_LINKS = 1.3  # link-mass factor of the "heavier links" robot
 M_TO_MM = 1e3
@@ -60,6 +69,7 @@ class GainSet:
             "paper_cost": "SSO, paper's cost",
             "ripple_cost": "SSO, ripple-limited cost",
             "paper_gains": "paper's Tables 3-4 gains",
+            "baseline": "nominal model, 20 Hz",
         }[self.source]
         return f"{LABEL[self.kind]}, {what}"
 
@@ -83,7 +93,21 @@ def gain_sets(build: Path) -> list[GainSet]:
             GainSet(kind, "ripple_cost", _read_gains(build / f"tune_{kind}_ripple.json", kind))
         )
         sets.append(GainSet(kind, "paper_gains", tuple(paper_gains(kind))))
+    sets.append(GainSet("ct", "baseline", CT_GAINS))
     return sets
+
+
+def _simulator(kind: str, scenario, robot: Robot3RRR, nominal: Robot3RRR):
+    if kind != "ct":
+        return make_simulator(kind, scenario, robot=robot)
+    disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
+    return ClosedLoopSimulator(
+        robot,
+        computed_torque_law(nominal),
+        scenario.trajectory,
+        disturbance=disturbance,
+        settings=scenario.loop,
+    )
 
 
 def _summary(result) -> dict[str, float | bool]:
@@ -104,13 +128,14 @@ def _run_all(sets: list[GainSet], scenarios, robots: dict[str, Robot3RRR]) -> di
     """Simulate every gain set on every (robot, case); one compiled rollout per robot/kind."""
     runs: dict[tuple[str, str, str, str], dict] = {}
     series: dict[tuple[str, str], Any] = {}
+    kinds = list(dict.fromkeys(s.kind for s in sets))
     for robot_name, robot in robots.items():
-        for kind in KINDS:
+        for kind in kinds:
             members = [s for s in sets if s.kind == kind]
             gains = np.array([s.gains for s in members])
             cases = ("I", "II") if robot_name == "nominal" else ("II",)
             for case in cases:
-                simulator = make_simulator(kind, scenarios[case], robot=robot)
+                simulator = _simulator(kind, scenarios[case], robot, robots["nominal"])
                 for member, result in zip(members, simulator.simulate_batch(gains), strict=True):
                     runs[(robot_name, case, kind, member.source)] = _summary(result)
                     if robot_name == "nominal" and case == "I":
@@ -206,6 +231,7 @@ def robustness_table(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RR
 def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> list[str]:
     """The two questions answered in sentences, from the numbers."""
     out = []
+    baseline = [s for s in sets if s.kind == "ct"]
     for source, what in (
         ("paper_cost", "the paper's cost"),
         ("ripple_cost", "the ripple-limited cost"),
@@ -223,6 +249,18 @@ def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> list[str]:
                 f"{it2['rmse_cartesian'] * M_TO_MM:.4g} mm; worst-joint torque ripple T1 "
                 f"{t1['ripple']:.3g} N m, IT2 {it2['ripple']:.3g} N m)."
             )
+    for s in baseline:
+        one, two = (
+            runs[("nominal", "I", s.kind, s.source)],
+            runs[("nominal", "II", s.kind, s.source)],
+        )
+        if one.get("feasible") and two.get("feasible"):
+            out.append(
+                f"The model-based baseline ({s.label}) reaches "
+                f"{one['rmse_cartesian'] * M_TO_MM:.3g} mm in Case I and "
+                f"{two['rmse_cartesian'] * M_TO_MM:.3g} mm in Case II, with a torque ripple of "
+                f"{one['ripple']:.3g} N m."
+            )
     return out
 
 
@@ -235,7 +273,8 @@ def draw_payload(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RRR]) 
     for s in sets:
         values = [_mm(runs[(n, "II", s.kind, s.source)]) for n in payload_names]
         values = [np.nan if v is None else v for v in values]
-        ax.plot(masses, values, styles[s.source], marker="o", color=COLORS[s.kind], label=s.label)
+        color = COLORS.get(s.kind, COLOR.get(s.kind))
+        ax.plot(masses, values, styles.get(s.source, "-."), marker="o", color=color, label=s.label)
     ax.set_xlabel("end-effector payload m_e [kg]")
     ax.set_ylabel("Case II Cartesian RMSE [mm]")
     ax.set_yscale("log")
@@ -295,7 +334,8 @@ def build_beyond(build: str | Path) -> Path:
             "file": "beyond_payload.png",
             "caption": "Case II Cartesian RMSE of every tuned controller against an end-effector "
             "payload it was not tuned for (log scale). Solid: SSO with the paper's cost; dashed: "
-            "SSO with the ripple-limited cost; dotted: the paper's published gains.",
+            "SSO with the ripple-limited cost; dotted: the paper's published gains; grey "
+            "dash-dot: computed torque on the nominal model.",
         },
         {
             "id": "beyond_ripple_torque",
