@@ -1,9 +1,13 @@
-"""Desired end-effector trajectories: rest-to-rest quintic moves through waypoints.
+"""Desired end-effector trajectories: rest-to-rest polynomial moves through waypoints.
 
 A :class:`WaypointTrajectory` starts at rest at ``start``, moves to each waypoint in turn
-along a straight line with the quintic time law ``s(u) = 10 u^3 - 15 u^4 + 6 u^5``
-(zero velocity and acceleration at both ends, so the acceleration is continuous, as the
-paper asks of a high-speed robot), and holds the last waypoint for ``hold_duration``.
+along a straight line, and holds the last waypoint for ``hold_duration``. The time law of
+each move is a rest-to-rest polynomial ``s(u)``, ``u`` the normalised time:
+
+* ``"quintic"`` (default) ``10 u^3 - 15 u^4 + 6 u^5``: zero velocity and acceleration at
+  both ends, so the acceleration is continuous, as the paper asks of a high-speed robot;
+* ``"cubic"`` ``3 u^2 - 2 u^3``: continuous velocity, acceleration steps at the corners;
+* ``"septic"`` ``35 u^4 - 84 u^5 + 70 u^6 - 20 u^7``: continuous jerk as well.
 
 Examples
 --------
@@ -23,16 +27,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["WaypointTrajectory", "quintic_profile"]
+__all__ = ["PROFILES", "WaypointTrajectory", "quintic_profile", "time_law"]
+
+# Coefficients of s(u) = sum c_k u^k, lowest power first.
+PROFILES: dict[str, tuple[float, ...]] = {
+    "cubic": (0.0, 0.0, 3.0, -2.0),
+    "quintic": (0.0, 0.0, 0.0, 10.0, -15.0, 6.0),
+    "septic": (0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0),
+}
 
 
-def quintic_profile(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Evaluate the rest-to-rest quintic time law and its derivatives.
+def time_law(u: np.ndarray, profile: str = "quintic") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Evaluate a rest-to-rest time law of :data:`PROFILES` and its derivatives.
 
     Parameters
     ----------
     u : array_like
         Normalised time in [0, 1]; values outside are clipped (rest before and after).
+    profile : str
+        A key of :data:`PROFILES`.
 
     Returns
     -------
@@ -40,13 +53,18 @@ def quintic_profile(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         Path fraction in [0, 1] and its first and second derivatives with respect to ``u``
         (zero outside the open interval).
     """
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}; choose from {sorted(PROFILES)}")
+    law = np.polynomial.Polynomial(PROFILES[profile])
     u = np.asarray(u, dtype=float)
     inside = (u > 0.0) & (u < 1.0)
     u = np.clip(u, 0.0, 1.0)
-    s = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
-    ds = np.where(inside, 30.0 * u**2 * (1.0 - u) ** 2, 0.0)
-    dds = np.where(inside, 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u), 0.0)
-    return s, ds, dds
+    return law(u), np.where(inside, law.deriv(1)(u), 0.0), np.where(inside, law.deriv(2)(u), 0.0)
+
+
+def quintic_profile(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The quintic time law, ``time_law(u, "quintic")``."""
+    return time_law(u, "quintic")
 
 
 def _point(value: Sequence[float], what: str) -> tuple[float, float]:
@@ -70,12 +88,15 @@ class WaypointTrajectory:
         Duration of each move, s (one value for all moves, or one per waypoint).
     hold_duration : float
         Time spent at rest on the last waypoint, s.
+    profile : str
+        Time law of every move, a key of :data:`PROFILES` (default ``"quintic"``).
     """
 
     start: tuple[float, float]
     waypoints: tuple[tuple[float, float], ...]
     segment_duration: float | tuple[float, ...] = 0.5
     hold_duration: float = 0.5
+    profile: str = "quintic"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _point(self.start, "start"))
@@ -94,6 +115,8 @@ class WaypointTrajectory:
             raise ValueError(
                 f"segment_duration must be positive and finite, got {self.segment_duration!r}"
             )
+        if self.profile not in PROFILES:
+            raise ValueError(f"unknown profile {self.profile!r}; choose from {sorted(PROFILES)}")
         if not np.isfinite(self.hold_duration) or self.hold_duration < 0.0:
             raise ValueError(f"hold_duration must be >= 0 s, got {self.hold_duration!r}")
         object.__setattr__(self, "segment_duration", tuple(float(d) for d in durations))
@@ -132,7 +155,7 @@ class WaypointTrajectory:
         begin = 0.0
         for k, duration in enumerate(self.segment_duration):
             delta = corners[k + 1] - corners[k]
-            s, ds, dds = quintic_profile((t - begin) / duration)
+            s, ds, dds = time_law((t - begin) / duration, self.profile)
             started = t >= begin
             p[started] = corners[k] + s[started, None] * delta
             moving = started & (t < begin + duration)

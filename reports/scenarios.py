@@ -144,6 +144,7 @@ def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], Tu
             waypoints=tuple(tuple(w) for w in _require(traj, "waypoints", f"{where} [trajectory]")),
             segment_duration=traj.get("segment_duration", 0.5),
             hold_duration=traj.get("hold_duration", 0.5),
+            profile=traj.get("profile", "quintic"),
         )
         loop = LoopSettings(**loop_table)
     except TypeError as error:

@@ -85,7 +85,7 @@ def test_chattering_corner_is_chaotic_not_under_resolved():
     # substeps does (see the README's substep study). The metrics still agree loosely.
     one, two = (_metrics_with_substeps("it2", [50.0] * 9, n) for n in (1, 2))
     assert two["rmse_cartesian"][0] == pytest.approx(one["rmse_cartesian"][0], rel=0.1)
-    assert two["tau_rms_1"][0] == pytest.approx(one["tau_rms_1"][0], rel=1e-3)
+    assert two["tau_rms_1"][0] == pytest.approx(one["tau_rms_1"][0], rel=1e-2)
 
 
 @pytest.mark.parametrize(

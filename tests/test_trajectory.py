@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model.trajectory import WaypointTrajectory, quintic_profile
+from model.trajectory import PROFILES, WaypointTrajectory, quintic_profile, time_law
 
 SQUARE = WaypointTrajectory(
     start=(0.135, 0.30),
@@ -66,3 +66,24 @@ def test_bad_input_is_refused(kwargs, match):
     base = {"start": (0.135, 0.30), "waypoints": ((0.10, 0.27),)}
     with pytest.raises(ValueError, match=match):
         WaypointTrajectory(**{**base, **kwargs})
+
+
+@pytest.mark.parametrize("profile", sorted(PROFILES))
+def test_every_profile_is_rest_to_rest_and_monotone(profile):
+    u = np.linspace(0, 1, 1001)
+    s, ds, dds = time_law(u, profile)
+    assert s[0] == 0.0 and s[-1] == pytest.approx(1.0)
+    assert ds[0] == 0.0 and ds[-1] == 0.0 and np.all(ds >= -1e-12)
+    h = 1e-6
+    mid = np.array([0.3, 0.7])
+    up, _, _ = time_law(mid + h, profile)
+    down, _, _ = time_law(mid - h, profile)
+    np.testing.assert_allclose((up - down) / (2 * h), time_law(mid, profile)[1], rtol=1e-6)
+
+
+def test_cubic_acceleration_steps_where_quintic_is_continuous():
+    for profile, jumps in (("cubic", True), ("quintic", False)):
+        _, _, dds = time_law(np.array([1e-9, 1 - 1e-9]), profile)
+        assert bool(np.max(np.abs(dds)) > 1.0) is jumps, profile
+    with pytest.raises(ValueError, match="unknown profile"):
+        WaypointTrajectory(start=(0.1, 0.3), waypoints=((0.1, 0.27),), profile="linear")
