@@ -212,6 +212,9 @@ class SimulationResult:
         False when the rollout left the workspace, met a singularity or diverged.
     reason : str or None
         Why it is infeasible, with the time it happened.
+    metrics : dict
+        ``name -> (value, unit)`` of :func:`model.metrics.tracking_metrics`; empty when
+        infeasible.
     """
 
     t: np.ndarray
@@ -332,11 +335,25 @@ class ClosedLoopSimulator:
         return gains
 
     def simulate(self, gains: np.ndarray) -> SimulationResult:
-        """Run one rollout with the gain vector ``gains`` (n_gains,)."""
+        """Run one rollout.
+
+        Parameters
+        ----------
+        gains : array_like, shape (n_gains,)
+            The control law's gains.
+        """
         return self.simulate_batch(self._check_gains(gains))[0]
 
     def simulate_batch(self, gains: np.ndarray, n_threads: int = 2) -> list[SimulationResult]:
-        """Run one rollout per row of ``gains`` (n, n_gains), ``n_threads`` at a time."""
+        """Run one rollout per gain vector, in parallel threads.
+
+        Parameters
+        ----------
+        gains : array_like, shape (n, n_gains)
+            One gain vector per row.
+        n_threads : int
+            Threads evaluating the compiled rollouts (the batch is one ``map``).
+        """
         gains = self._check_gains(gains)
         n = gains.shape[0]
         if n not in self._batches:
@@ -361,7 +378,13 @@ class ClosedLoopSimulator:
         ]
 
     def simulate_stepwise(self, gains: np.ndarray) -> SimulationResult:
-        """Reference path: a plain Python loop over the (uncompiled) step Function."""
+        """Reference path: a plain Python loop over the (uncompiled) step Function.
+
+        Parameters
+        ----------
+        gains : array_like, shape (n_gains,)
+            The control law's gains.
+        """
         gains = self._check_gains(gains)[0]
         x = np.array([*self._x0, 1.0])
         rows = []

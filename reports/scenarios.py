@@ -92,7 +92,23 @@ class Scenario:
 
 @dataclass(frozen=True)
 class TuningSettings:
-    """SSO settings of the tuning stage (the paper's Table 2, and the quick budget)."""
+    """SSO settings of the tuning stage (the paper's Table 2, and the quick budget).
+
+    Parameters
+    ----------
+    n_spiders, n_iterations : int
+        Population and iterations (the paper: 30 and 30).
+    lower_bound, upper_bound : float
+        The box of every gain (the paper: 0.01 and 50).
+    cost : str
+        The tuning cost, a key of :data:`COSTS`.
+    seed : int
+        SSO's seed.
+    quick_n_spiders, quick_n_iterations : int
+        The budget of ``make report QUICK=1``.
+    ripple_limit : float
+        Torque ripple limit of the ripple-limited cost, N m.
+    """
 
     n_spiders: int
     n_iterations: int
@@ -172,7 +188,13 @@ def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], Tu
 
 
 def make_controller(kind: str):
-    """Build the paper's T1 (``"t1"``) or IT2 (``"it2"``) fuzzy controller with default sets."""
+    """Build the paper's T1 or IT2 fuzzy controller with the default sets.
+
+    Parameters
+    ----------
+    kind : {"t1", "it2"}
+        Which controller.
+    """
     from fuzzy import IT2Controller, T1Controller
 
     controllers = {"t1": T1Controller, "it2": IT2Controller}
