@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import io
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -138,37 +138,40 @@ def draw_xt(inputs: BuildInputs, case: str) -> Figure:
 
 def draw_cartesian_errors(inputs: BuildInputs, case: str) -> Figure:
     """Draw the Cartesian errors e_x, e_y = desired - actual, mm over s."""
-    fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, layout="constrained")
-    for j, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
-        for c in CONTROLLERS:
-            a = inputs.sim(c, case).arrays
-            err = (a["p_desired"][:, j] - a["p"][:, j]) * M_TO_MM
-            ax.plot(_time(inputs, c, case), err, color=COLORS[c], linewidth=1.0,
-                    label=_label(c))
-        ax.axhline(0.0, **DESIRED_STYLE)
-        ax.set_ylabel(f"e_{name} (mm)")
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("t (s)")
-    _legend(fig, axes[0])
-    fig.suptitle(f"Case {case}: Cartesian errors (desired - actual)")
-    return fig
+    return _error_rows(
+        inputs, case, ("x", "y"), lambda a, j: (a["p_desired"][:, j] - a["p"][:, j]) * M_TO_MM,
+        "e_{} (mm)", f"Case {case}: Cartesian errors (desired - actual)", height=5.5,
+    )  # fmt: skip
 
 
 def draw_joint_errors(inputs: BuildInputs, case: str) -> Figure:
     """Draw the active-joint errors desired - actual, degrees over s."""
-    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True, layout="constrained")
-    for j, ax in enumerate(axes):
+
+    def error(a: dict[str, np.ndarray], j: int) -> np.ndarray:
+        return np.angle(np.exp(1j * (a["theta_a_desired"][:, j] - a["theta_a"][:, j]))) * RAD_TO_DEG
+
+    return _error_rows(
+        inputs, case, ("theta1", "theta2", "theta3"), error, "e_{} (deg)",
+        f"Case {case}: active-joint errors (desired - actual)", height=7.0,
+    )  # fmt: skip
+
+
+def _error_rows(inputs: BuildInputs, case: str, names: Sequence[str],
+                error: Callable[[dict[str, np.ndarray], int], np.ndarray], ylabel: str,
+                title: str, height: float) -> Figure:
+    """One row of axes per error component, both controllers in each, zero line dashed."""
+    fig, axes = plt.subplots(len(names), 1, figsize=(8.0, height), sharex=True,
+                             layout="constrained")
+    for j, (ax, name) in enumerate(zip(axes, names, strict=True)):
         for c in CONTROLLERS:
-            a = inputs.sim(c, case).arrays
-            err = np.angle(np.exp(1j * (a["theta_a_desired"][:, j] - a["theta_a"][:, j])))
-            ax.plot(_time(inputs, c, case), err * RAD_TO_DEG, color=COLORS[c],
-                    linewidth=1.0, label=_label(c))
+            ax.plot(_time(inputs, c, case), error(inputs.sim(c, case).arrays, j),
+                    color=COLORS[c], linewidth=1.0, label=_label(c))
         ax.axhline(0.0, **DESIRED_STYLE)
-        ax.set_ylabel(f"e_theta{j + 1} (deg)")
+        ax.set_ylabel(ylabel.format(name))
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     _legend(fig, axes[0])
-    fig.suptitle(f"Case {case}: active-joint errors (desired - actual)")
+    fig.suptitle(title)
     return fig
 
 
