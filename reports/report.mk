@@ -77,9 +77,21 @@ $(BUILD)/tune_%.json: $(TUNE_DEPS) | $(STAMP)
 $(BUILD)/tune_%_ripple.json: $(TUNE_DEPS) | $(STAMP)
 	$(IT2RRR) tune --controller $* --cost rmse_cartesian_ripple_limited --out $@ $(TUNE_FLAGS)
 
-$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) reports/stages/beyond.py $(SIM_DEPS) \
-		$(REPORT_COMMON_SRC) reports/stages/figures.py | $(STAMP)
-	$(IT2RRR) beyond --build $(BUILD)
+# ... and the paper's tuning repeated from other SSO seeds.
+STUDY_SEEDS ?= 1 2 3
+REPORT_SEED_TUNES := $(foreach c,$(REPORT_CONTROLLERS),\
+	$(foreach s,$(STUDY_SEEDS),$(BUILD)/seeds/tune_$(c)_seed$(s).json))
+define REPORT_SEED_RULE
+$(BUILD)/seeds/tune_$(1)_seed$(2).json: $(TUNE_DEPS) | $(STAMP)
+	$(IT2RRR) tune --controller $(1) --seed $(2) --out $$@ $(TUNE_FLAGS) --no-progress
+endef
+$(foreach c,$(REPORT_CONTROLLERS),$(foreach s,$(STUDY_SEEDS),\
+	$(eval $(call REPORT_SEED_RULE,$(c),$(s)))))
+
+$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) $(REPORT_SEED_TUNES) \
+		reports/stages/beyond.py $(SIM_DEPS) $(REPORT_COMMON_SRC) reports/stages/figures.py \
+		| $(STAMP)
+	$(IT2RRR) beyond --build $(BUILD) --seeds $(STUDY_SEEDS)
 
 # simulate writes sim_C_caseK.npz first and the .json beside it last. An infeasible run is
 # an outcome the report shows (with its reason), so it does not stop the pipeline.

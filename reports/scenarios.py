@@ -187,20 +187,24 @@ def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], Tu
     return scenarios, tuning
 
 
-def make_controller(kind: str):
+def make_controller(kind: str, min_max: str = "fmin"):
     """Build the paper's T1 or IT2 fuzzy controller with the default sets.
 
     Parameters
     ----------
     kind : {"t1", "it2"}
         Which controller.
+    min_max : {"fmin", "select", "arithmetic"}
+        How min and max are written in the graph (see :class:`fuzzy.T1Settings`): the
+        outputs are bit-identical; ``"select"`` runs about 1.6 times faster compiled and
+        compiles about 5 times longer, so it pays only over many rollouts (tuning).
     """
     from fuzzy import IT2Controller, T1Controller
 
     controllers = {"t1": T1Controller, "it2": IT2Controller}
     if kind not in controllers:
         raise ValueError(f"unknown controller {kind!r}; choose from {sorted(controllers)}")
-    return controllers[kind]()
+    return controllers[kind](min_max=min_max)
 
 
 def fuzzy_control_law(controller, *, error_sign: int = -1) -> ca.Function:
@@ -265,6 +269,7 @@ def make_simulator(
     duration: float | None = None,
     compiled: bool = True,
     error_sign: int = -1,
+    min_max: str = "fmin",
 ) -> ClosedLoopSimulator:
     """A compiled closed-loop simulator of controller ``kind`` on ``scenario``.
 
@@ -282,9 +287,11 @@ def make_simulator(
         Generate and compile C (default) or use CasADi's virtual machine.
     error_sign : {-1, +1}
         See :func:`fuzzy_control_law`.
+    min_max : str
+        See :func:`make_controller` (bit-identical results either way).
     """
     robot = robot if robot is not None else Robot3RRR()
-    law = fuzzy_control_law(make_controller(kind), error_sign=error_sign)
+    law = fuzzy_control_law(make_controller(kind, min_max), error_sign=error_sign)
     disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
     return ClosedLoopSimulator(
         robot,

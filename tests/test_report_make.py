@@ -67,7 +67,8 @@ def test_make_report_quick_builds_everything(quick_build):
     for key in results["tables"]:
         assert f'id="table-{key}"' in html or f"id='table-{key}'" in html
     beyond = json.loads((quick_build / "beyond.json").read_text())
-    assert len(beyond["findings"]) == 5  # 2 costs x 2 cases, and the baseline
+    assert len(beyond["findings"]) == 6  # 2 costs x 2 cases, the baseline, the seeds
+    assert set(beyond["tables"]) == {"beyond_costs", "beyond_robustness", "beyond_seeds"}
     for key, tab in beyond["tables"].items():
         assert tab["rows"] and f'id="table-{key}"' in html
     for entry in beyond["figures"]:

@@ -180,3 +180,13 @@ def test_ripple_limited_cost_penalises_chattering_only():
     assert cost(chattering, name) == pytest.approx(cost(chattering) * ripple / 0.05)
     with pytest.raises(ValueError, match="ripple_limit"):
         cost(smooth, name, ripple_limit=0.0)
+
+
+def test_select_min_max_gives_bit_identical_rollouts():
+    # The tuning stage uses the faster "select" graph; the rest of the pipeline "fmin".
+    gains = np.array([HAND_PICKED, [50.0] * 9])  # a smooth and a chattering (chaotic) loop
+    fast = make_simulator("t1", SCENARIOS["II"], min_max="select").simulate_batch(gains)
+    plain = make_simulator("t1", SCENARIOS["II"]).simulate_batch(gains)
+    for a, b in zip(fast, plain, strict=True):
+        np.testing.assert_array_equal(a.p, b.p)
+        np.testing.assert_array_equal(a.tau, b.tau)

@@ -10,6 +10,10 @@
    tuned controller (and the paper's own gains) runs Case II on robots carrying an
    end-effector payload the tuning never saw, and on robots whose links are 30 % heavier.
 
+3. *Does the ranking depend on SSO's seed?* The paper reports one tuning run per
+   controller. Both controllers are tuned again from other seeds (``--seeds``), each with the
+   paper's full budget, and the tuned pairs are compared seed by seed.
+
 Beside them, a model-based baseline: task-space computed torque
 (:func:`model.simulation.computed_torque_law`) on the nominal model, critically damped at a
 20 Hz bandwidth (k_p = (2 pi 20)^2 1/s^2, k_d = 2 (2 pi 20) 1/s), sampled like the others;
@@ -303,6 +307,89 @@ def draw_ripple_torques(series: dict) -> plt.Figure:
     return fig
 
 
+def seed_runs(build: Path, seeds: list[int], scenarios) -> list[dict[str, Any]]:
+    """The main tuning and one per extra seed, each tuned pair simulated on Cases I and II."""
+    tunes: dict[str, list[dict[str, Any]]] = {}
+    for kind in KINDS:
+        paths = [build / f"tune_{kind}.json"]
+        paths += [build / "seeds" / f"tune_{kind}_seed{seed}.json" for seed in seeds]
+        tunes[kind] = []
+        for path in paths:
+            try:
+                tunes[kind].append(json.loads(path.read_text()))
+            except (OSError, json.JSONDecodeError) as error:
+                raise SystemExit(f"it2rrr beyond: cannot read {path}: {error}") from None
+    rows = [{"seed": t["seed"]} for t in tunes["t1"]]
+    for kind in KINDS:
+        gains = np.array([validate_gains(t["gains"]) for t in tunes[kind]])
+        for case in ("I", "II"):
+            results = make_simulator(kind, scenarios[case]).simulate_batch(gains)
+            for row, tuned, result in zip(rows, tunes[kind], results, strict=True):
+                summary = _summary(result)
+                row[f"{kind}_rmse_{case}"] = _mm(summary)
+                if case == "I":
+                    row[f"{kind}_ripple"] = summary.get("ripple")
+                    row[f"{kind}_history"] = tuned["best_cost_history"]
+                    row[f"{kind}_cost"] = tuned["cost"]
+    return rows
+
+
+def seeds_table(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """One row per SSO seed: the tuned T1 and IT2 on Cases I and II."""
+    columns = [_col("seed", "SSO seed", None)]
+    for kind in KINDS:
+        columns += [
+            _col(f"{kind}_rmse_I", f"{LABEL[kind]} Case I RMSE", "mm"),
+            _col(f"{kind}_rmse_II", f"{LABEL[kind]} Case II RMSE", "mm"),
+            _col(f"{kind}_ripple", f"{LABEL[kind]} torque ripple", "N m"),
+        ]
+    columns.append(_col("lower_I", "Lower Case I RMSE", None))
+    shown = []
+    for row in rows:
+        t1, it2 = row["t1_rmse_I"], row["it2_rmse_I"]
+        lower = None if t1 is None or it2 is None else ("T1" if t1 < it2 else "IT2")
+        shown.append({c["key"]: row.get(c["key"]) for c in columns} | {"lower_I": lower})
+    return {
+        "id": "beyond_seeds",
+        "title": "The tuning repeated from other SSO seeds (the paper's budget each time)",
+        "paper_ref": "Table 2",
+        "columns": columns,
+        "rows": shown,
+        "notes": [
+            "The first row is the report's main tuning; the cost is the paper's (Cartesian "
+            "RMSE on Case I), so Case I RMSE is the tuned cost itself.",
+        ],
+    }
+
+
+def seed_finding(rows: list[dict[str, Any]]) -> str:
+    """One sentence: in how many seeds T1 beats IT2, with the medians."""
+    pairs = [(r["t1_rmse_I"], r["it2_rmse_I"]) for r in rows]
+    pairs = [(a, b) for a, b in pairs if a is not None and b is not None]
+    wins = sum(a < b for a, b in pairs)
+    t1, it2 = (float(np.median([p[i] for p in pairs])) for i in (0, 1))
+    return (
+        f"Over {len(pairs)} SSO seeds, tuned T1 has the lower Case I RMSE in {wins} and IT2 "
+        f"in {len(pairs) - wins} (medians: T1 {t1:.4g} mm, IT2 {it2:.4g} mm)."
+    )
+
+
+def draw_seed_convergence(rows: list[dict[str, Any]]) -> plt.Figure:
+    """Best cost per SSO iteration, every seed, both controllers."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
+    for row in rows:
+        for kind in KINDS:
+            history = np.array([np.nan if c is None else c for c in row[f"{kind}_history"]])
+            ax.plot(history * M_TO_MM, color=COLORS[kind], alpha=0.8, linewidth=1.0,
+                    label=LABEL[kind] if row is rows[0] else None)  # fmt: skip
+    ax.set_xlabel("SSO iteration")
+    ax.set_ylabel("best Case I Cartesian RMSE [mm]")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
 def _save(fig: plt.Figure, path: Path) -> None:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)
@@ -310,8 +397,16 @@ def _save(fig: plt.Figure, path: Path) -> None:
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def build_beyond(build: str | Path) -> Path:
-    """Run the study and write ``build/beyond.json`` (and its figures); return that path."""
+def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
+    """Run the study and write ``build/beyond.json`` (and its figures); return that path.
+
+    Parameters
+    ----------
+    build : path-like
+        The build folder.
+    seeds : list of int, optional
+        Extra SSO seeds whose tunings lie in ``build/seeds/`` (none: no seed study).
+    """
     start = time.perf_counter()
     build = Path(build)
     scenarios, tuning = load_config()
@@ -347,15 +442,31 @@ def build_beyond(build: str | Path) -> Path:
     ]
     _save(draw_payload(sets, runs, robots), build / "figures" / "beyond_payload.png")
     _save(draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png")
+    tables = {
+        "beyond_costs": costs_table(sets, runs, tuning.ripple_limit),
+        "beyond_robustness": robustness_table(sets, runs, robots),
+    }
+    sentences = findings(sets, runs, tuning.ripple_limit)
+    if seeds:
+        rows = seed_runs(build, list(seeds), scenarios)
+        tables["beyond_seeds"] = seeds_table(rows)
+        sentences.append(seed_finding(rows))
+        _save(draw_seed_convergence(rows), build / "figures" / "beyond_seeds.png")
+        figures.append(
+            {
+                "id": "beyond_seeds",
+                "file": "beyond_seeds.png",
+                "caption": "SSO convergence from every seed (best Case I RMSE so far, log "
+                "scale): T1 and IT2, the paper's cost and budget.",
+            }
+        )
     result = {
         "ripple_limit": tuning.ripple_limit,
         "ripple_limit_unit": "N m",
-        "tables": {
-            "beyond_costs": costs_table(sets, runs, tuning.ripple_limit),
-            "beyond_robustness": robustness_table(sets, runs, robots),
-        },
+        "tables": tables,
         "figures": figures,
-        "findings": findings(sets, runs, tuning.ripple_limit),
+        "findings": sentences,
+        "seeds": [tuning.seed, *(seeds or [])],
         "gain_sets": [
             {"controller": s.kind, "source": s.source, "gains": list(s.gains)} for s in sets
         ],
@@ -375,6 +486,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    parser.add_argument(
+        "--seeds", type=int, nargs="*", default=[], help="extra SSO seeds tuned in BUILD/seeds/"
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -382,6 +496,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run the study; return the exit status."""
     start = time.perf_counter()
-    path = build_beyond(args.build)
+    path = build_beyond(args.build, args.seeds)
     print(f"beyond: {path} ({time.perf_counter() - start:.1f} s)")
     return 0
