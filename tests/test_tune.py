@@ -48,3 +48,31 @@ def test_bad_settings_found_past_argparse_get_a_clean_error(tmp_path):
     config.write_text("[trajectory]\nstart = [0.1]\n")
     done = _tune(tmp_path / "t.json", "--config", str(config))
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+
+
+def test_interrupted_tuning_resumes_to_the_uninterrupted_result(tmp_path):
+    import os
+    import signal
+    import time
+
+    args = ["--n-spiders", "4", "--n-iterations", "8", "--no-progress"]
+    reference = tmp_path / "ref" / "tune_t1.json"
+    assert _tune(reference, "--n-iterations", "8").returncode == 0
+    out = tmp_path / "run" / "tune_t1.json"
+    command = [sys.executable, "-m", "reports.cli", "tune", "--controller", "t1",
+               "--out", str(out), *args]  # fmt: skip
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not list(out.parent.glob(".*checkpoint")) and time.monotonic() < deadline:
+        if process.poll() is not None:
+            break
+        time.sleep(0.005)
+    os.kill(process.pid, signal.SIGKILL)  # the harshest interruption: no cleanup at all
+    process.wait()
+    assert process.returncode == -signal.SIGKILL, "tuning ended before it could be interrupted"
+    assert not out.exists() and list(out.parent.glob(".*checkpoint"))
+    resumed = _tune(out, "--n-iterations", "8")
+    assert resumed.returncode == 0, resumed.stderr
+    a, b = json.loads(reference.read_text()), json.loads(out.read_text())
+    assert a["gains"] == b["gains"] and a["best_cost_history"] == b["best_cost_history"]
+    assert a["nfev"] == b["nfev"]
