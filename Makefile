@@ -27,7 +27,7 @@ bench: $(VENV)/.bench-installed
 	$(PY) -m benchmarks
 
 lint: $(STAMP)
-	$(PY) -m pip install --quiet ruff
+	$(PY) -m pip install --quiet -e '.[dev]'
 	$(PY) -m ruff check model fuzzy sso reports tests benchmarks
 
 clean:
