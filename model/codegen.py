@@ -37,7 +37,13 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compile_function", "default_build_dir", "find_compiler", "CompilerError"]
+__all__ = [
+    "compile_function",
+    "generate_source",
+    "default_build_dir",
+    "find_compiler",
+    "CompilerError",
+]
 
 DEFAULT_FLAGS: tuple[str, ...] = ("-O3",)
 _warned_no_compiler = False
@@ -96,10 +102,26 @@ def _atomic_write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _generate_source(function: ca.Function) -> str:
+def generate_source(function: ca.Function, *, with_export: bool = True) -> str:
+    """CasADi's generated C for one Function, as text (nothing is written to disk).
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Any code-generatable Function.
+    with_export : bool
+        Mark the entry points for export from a shared library (False for code that is
+        compiled into a program, as the standalone export does).
+
+    Returns
+    -------
+    str
+        The C source; its entry point is named after ``function``.
+    """
     with tempfile.TemporaryDirectory() as tmp:
         # casadi_int stays 'long long': 'int' segfaults through casadi.external (casadi #2616).
-        generator = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
+        options = {"with_header": False, "with_export": with_export}
+        generator = ca.CodeGenerator(f"{function.name()}.c", options)
         generator.add(function)
         generator.generate(tmp + os.sep)
         return (Path(tmp) / f"{function.name()}.c").read_text()
@@ -149,7 +171,7 @@ def compile_function(
         return function
     cc_path, cc_version = compiler
     flags = tuple(flags)
-    source = _generate_source(function)
+    source = generate_source(function)
     key = hashlib.sha256(
         "\0".join([source, cc_path, cc_version, *flags, ca.__version__]).encode()
     ).hexdigest()

@@ -40,6 +40,7 @@ __all__ = [
     "fuzzy_control_law",
     "validate_gains",
     "make_simulator",
+    "scenario_simulator",
     "cost",
 ]
 
@@ -290,11 +291,36 @@ def make_simulator(
     min_max : str
         See :func:`make_controller` (bit-identical results either way).
     """
-    robot = robot if robot is not None else Robot3RRR()
     law = fuzzy_control_law(make_controller(kind, min_max), error_sign=error_sign)
+    return scenario_simulator(law, scenario, robot=robot, duration=duration, compiled=compiled)
+
+
+def scenario_simulator(
+    law: ca.Function,
+    scenario: Scenario,
+    *,
+    robot: Robot3RRR | None = None,
+    duration: float | None = None,
+    compiled: bool = True,
+) -> ClosedLoopSimulator:
+    """A compiled closed-loop simulator of any control law on ``scenario``.
+
+    Parameters
+    ----------
+    law : casadi.Function
+        ``(e, de, gains[, context]) -> tau``, see :mod:`model.simulation`.
+    scenario : Scenario
+        Trajectory, disturbance and loop settings.
+    robot : Robot3RRR, optional
+        The plant (default: the documented default robot).
+    duration : float, optional
+        Simulate only the first ``duration`` seconds (default: the whole trajectory).
+    compiled : bool
+        Generate and compile C (default) or use CasADi's virtual machine.
+    """
     disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
     return ClosedLoopSimulator(
-        robot,
+        robot if robot is not None else Robot3RRR(),
         law,
         scenario.trajectory,
         disturbance=disturbance,

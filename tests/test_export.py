@@ -54,3 +54,17 @@ def test_exported_c_reproduces_python(tmp_path):
 def test_export_without_tuned_gains_says_what_is_missing(tmp_path):
     with pytest.raises(SystemExit, match="tune_t1.json"):
         export(tmp_path)
+
+
+def test_tuned_gains_of_the_wrong_controller_or_invalid_are_refused(tmp_path):
+    from reports.stages import read_tuned
+
+    path = tmp_path / "tune_t1.json"
+    path.write_text(json.dumps({"controller": "it2", "gains": GAINS["it2"]}))
+    with pytest.raises(SystemExit, match="holds gains of 'it2', not 't1'"):
+        read_tuned(path, "t1", "export")
+    path.write_text(json.dumps({"controller": "t1", "gains": [-1.0] + GAINS["t1"][1:]}))
+    with pytest.raises(SystemExit, match="K_p1 = -1.0 is negative"):
+        read_tuned(path, "t1", "export")
+    path.write_text(json.dumps({"controller": "t1", "gains": GAINS["t1"]}))
+    assert read_tuned(path, "t1", "export")["gains"] == GAINS["t1"]

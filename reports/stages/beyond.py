@@ -27,8 +27,6 @@ Reads ``DIR/tune_{t1,it2}.json`` and ``DIR/tune_{t1,it2}_ripple.json``; writes
 from __future__ import annotations
 
 import argparse
-import io
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,11 +40,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from model import Robot3RRR  # noqa: E402
-from model.simulation import ClosedLoopSimulator, computed_torque_law  # noqa: E402
-from reports.scenarios import load_config, make_simulator, validate_gains  # noqa: E402
-from reports.stages import atomic_write_bytes, atomic_write_json  # noqa: E402
-from reports.stages.figures import COLORS  # noqa: E402
+from model.simulation import computed_torque_law  # noqa: E402
+from reports.scenarios import load_config, make_simulator, scenario_simulator  # noqa: E402
+from reports.stages import atomic_write_json, read_tuned  # noqa: E402
+from reports.stages.figures import COLORS, save_png  # noqa: E402
 from reports.stages.provenance import paper_gains  # noqa: E402
+from reports.stages.tables import col as _col  # noqa: E402
 
 KINDS = ("t1", "it2")
 LABEL = {"t1": "T1", "it2": "IT2", "ct": "Computed torque"}
@@ -78,24 +77,15 @@ class GainSet:
         return f"{LABEL[self.kind]}, {what}"
 
 
-def _read_gains(path: Path, kind: str) -> tuple[float, ...]:
-    try:
-        tuned = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise SystemExit(f"it2rrr beyond: cannot read {path}: {error}") from None
-    if tuned.get("controller") != kind:
-        raise SystemExit(f"it2rrr beyond: {path} holds {tuned.get('controller')!r}, not {kind!r}")
-    return tuple(validate_gains(tuned["gains"]))
-
-
 def gain_sets(build: Path) -> list[GainSet]:
     """Every gain vector studied: both SSO tunings and the paper's gains, for T1 and IT2."""
     sets = []
     for kind in KINDS:
-        sets.append(GainSet(kind, "paper_cost", _read_gains(build / f"tune_{kind}.json", kind)))
-        sets.append(
-            GainSet(kind, "ripple_cost", _read_gains(build / f"tune_{kind}_ripple.json", kind))
-        )
+        for source, path in (
+            ("paper_cost", build / f"tune_{kind}.json"),
+            ("ripple_cost", build / f"tune_{kind}_ripple.json"),
+        ):
+            sets.append(GainSet(kind, source, tuple(read_tuned(path, kind, "beyond")["gains"])))
         sets.append(GainSet(kind, "paper_gains", tuple(paper_gains(kind))))
     sets.append(GainSet("ct", "baseline", CT_GAINS))
     return sets
@@ -104,14 +94,7 @@ def gain_sets(build: Path) -> list[GainSet]:
 def _simulator(kind: str, scenario, robot: Robot3RRR, nominal: Robot3RRR):
     if kind != "ct":
         return make_simulator(kind, scenario, robot=robot)
-    disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
-    return ClosedLoopSimulator(
-        robot,
-        computed_torque_law(nominal),
-        scenario.trajectory,
-        disturbance=disturbance,
-        settings=scenario.loop,
-    )
+    return scenario_simulator(computed_torque_law(nominal), scenario, robot=robot)
 
 
 def _summary(result) -> dict[str, float | bool]:
@@ -145,10 +128,6 @@ def _run_all(sets: list[GainSet], scenarios, robots: dict[str, Robot3RRR]) -> di
                     if robot_name == "nominal" and case == "I":
                         series[(kind, member.source)] = result
     return {"runs": runs, "series": series}
-
-
-def _col(key: str, label: str, unit: str | None) -> dict[str, Any]:
-    return {"key": key, "label": label, "unit": unit}
 
 
 def _mm(run: dict) -> float | None:
@@ -313,15 +292,10 @@ def seed_runs(build: Path, seeds: list[int], scenarios) -> list[dict[str, Any]]:
     for kind in KINDS:
         paths = [build / f"tune_{kind}.json"]
         paths += [build / "seeds" / f"tune_{kind}_seed{seed}.json" for seed in seeds]
-        tunes[kind] = []
-        for path in paths:
-            try:
-                tunes[kind].append(json.loads(path.read_text()))
-            except (OSError, json.JSONDecodeError) as error:
-                raise SystemExit(f"it2rrr beyond: cannot read {path}: {error}") from None
+        tunes[kind] = [read_tuned(path, kind, "beyond") for path in paths]
     rows = [{"seed": t["seed"]} for t in tunes["t1"]]
     for kind in KINDS:
-        gains = np.array([validate_gains(t["gains"]) for t in tunes[kind]])
+        gains = np.array([t["gains"] for t in tunes[kind]])
         for case in ("I", "II"):
             results = make_simulator(kind, scenarios[case]).simulate_batch(gains)
             for row, tuned, result in zip(rows, tunes[kind], results, strict=True):
@@ -390,13 +364,6 @@ def draw_seed_convergence(rows: list[dict[str, Any]]) -> plt.Figure:
     return fig
 
 
-def _save(fig: plt.Figure, path: Path) -> None:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    atomic_write_bytes(path, buffer.getvalue())
-
-
 def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
     """Run the study and write ``build/beyond.json`` (and its figures); return that path.
 
@@ -440,8 +407,10 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
             "cost (right).",
         },
     ]
-    _save(draw_payload(sets, runs, robots), build / "figures" / "beyond_payload.png")
-    _save(draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png")
+    save_png(draw_payload(sets, runs, robots), build / "figures" / "beyond_payload.png")
+    save_png(
+        draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png"
+    )
     tables = {
         "beyond_costs": costs_table(sets, runs, tuning.ripple_limit),
         "beyond_robustness": robustness_table(sets, runs, robots),
@@ -451,7 +420,7 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
         rows = seed_runs(build, list(seeds), scenarios)
         tables["beyond_seeds"] = seeds_table(rows)
         sentences.append(seed_finding(rows))
-        _save(draw_seed_convergence(rows), build / "figures" / "beyond_seeds.png")
+        save_png(draw_seed_convergence(rows), build / "figures" / "beyond_seeds.png")
         figures.append(
             {
                 "id": "beyond_seeds",

@@ -22,15 +22,15 @@ no static state.
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 from pathlib import Path
 
 import casadi as ca
 
 from model import Robot3RRR
-from reports.scenarios import make_controller, validate_gains
-from reports.stages import atomic_write_bytes, atomic_write_json
+from model.codegen import generate_source
+from reports.scenarios import make_controller
+from reports.stages import atomic_write_bytes, atomic_write_json, read_tuned
 
 KINDS = ("t1", "it2")
 
@@ -50,11 +50,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def _standalone_c(function: ca.Function, name: str, signature_doc: str) -> tuple[str, str]:
     """CasADi's generated C for ``function`` plus a plain wrapper ``int name(...)``."""
-    with tempfile.TemporaryDirectory() as tmp:
-        generator = ca.CodeGenerator(f"{name}.c", {"with_header": False, "with_export": False})
-        generator.add(function)
-        generator.generate(tmp + "/")
-        body = (Path(tmp) / f"{name}.c").read_text()
+    body = generate_source(function, with_export=False)
     args = []
     for i in range(function.n_in()):
         size = function.numel_in(i)
@@ -136,12 +132,7 @@ def export(build: Path) -> Path:
     out = build / "export"
     manifest: dict[str, object] = {"controllers": {}, "robot": {}}
     for kind in KINDS:
-        tuned_path = build / f"tune_{kind}.json"
-        try:
-            tuned = json.loads(tuned_path.read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise SystemExit(f"it2rrr export: cannot read {tuned_path}: {error}") from None
-        gains = validate_gains(tuned["gains"])
+        gains = read_tuned(build / f"tune_{kind}.json", kind, "export")["gains"]
         controller = make_controller(kind)
         with tempfile.TemporaryDirectory() as tmp:
             for joint in range(3):

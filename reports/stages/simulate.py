@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import sys
 import time
 from pathlib import Path
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from reports.scenarios import GAIN_NAMES, load_config, make_simulator, validate_gains
-from reports.stages import atomic_write_bytes, atomic_write_json
+from reports.stages import atomic_write_bytes, atomic_write_json, read_tuned
 
 EXIT_INFEASIBLE = 3
 
@@ -65,19 +64,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-def _load_tuned_gains(path: Path, controller: str) -> list[float]:
-    try:
-        tuned = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise SystemExit(f"it2rrr simulate: cannot read gains from {path}: {error}") from None
-    if tuned.get("controller") != controller:
-        raise SystemExit(
-            f"it2rrr simulate: {path} holds gains of {tuned.get('controller')!r}, "
-            f"not {controller!r}"
-        )
-    return list(validate_gains(tuned["gains"]))
-
-
 def format_metrics(metrics: dict[str, tuple[float, str]]) -> str:
     """The metrics as an aligned two-column text table."""
     width = max(len(name) for name in metrics)
@@ -91,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     gains = (
         args.gains
         if args.gains is not None
-        else _load_tuned_gains(args.gains_from, args.controller)
+        else read_tuned(args.gains_from, args.controller, "simulate")["gains"]
     )
     scenarios, _ = load_config(args.config)
     start = time.perf_counter()

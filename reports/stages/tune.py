@@ -95,12 +95,6 @@ def run(args: argparse.Namespace) -> int:
     )
     wall = time.perf_counter() - start
     history = result.history
-    on_bounds = [
-        name
-        for name, g in zip(GAIN_NAMES, result.x, strict=True)
-        if math.isclose(g, tuning.lower_bound, rel_tol=1e-3)
-        or math.isclose(g, tuning.upper_bound, rel_tol=1e-3)
-    ]
     buffer = io.BytesIO()
     np.savez(buffer, positions=history.x, costs=history.fun, iteration=history.iteration)
     atomic_write_bytes(args.out.with_name(f"{args.out.stem}_history.npz"), buffer.getvalue())
@@ -110,7 +104,6 @@ def run(args: argparse.Namespace) -> int:
             "controller": args.controller,
             "gains": [float(g) for g in result.x],
             "gain_names": list(GAIN_NAMES),
-            "gains_on_bounds": on_bounds,
             "cost": float(result.fun) if math.isfinite(result.fun) else None,
             "cost_name": cost_name,
             "cost_unit": COSTS[cost_name],
