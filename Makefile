@@ -12,7 +12,7 @@ venv: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test,report,optimizers]'
 	touch $@
 
 test: $(STAMP)
@@ -20,26 +20,19 @@ test: $(STAMP)
 
 # The benchmarks' comparators (scipy, pyit2fls) are installed only for them.
 $(VENV)/.bench-installed: $(STAMP)
-	$(PY) -m pip install --quiet -e '.[test,bench]'
+	$(PY) -m pip install --quiet -e '.[test,report,optimizers,bench]'
 	touch $@
 
 bench: $(VENV)/.bench-installed
 	$(PY) -m benchmarks
 
 lint: $(STAMP)
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -e '.[test,report,optimizers,dev]'
 	$(PY) -m ruff check model fuzzy sso reports tests benchmarks
+	$(PY) -m ruff format --check model fuzzy sso reports tests benchmarks
 
 clean:
 	rm -rf build reports/build
 
 # The report pipeline (make report, make export) lives beside the report code.
 -include reports/report.mk
-
-# make export: the tuned controllers and the robot dynamics as standalone C (see README).
-.PHONY: export
-export: $(BUILD)/export/manifest.json
-
-$(BUILD)/export/manifest.json: $(REPORT_TUNES) reports/stages/export.py $(REPORT_MODEL_SRC) \
-		$(REPORT_FUZZY_SRC) | $(STAMP)
-	$(IT2RRR) export --build $(BUILD)

@@ -1,6 +1,6 @@
 """Closed-loop rollout speed: the compiled rollout vs plain numpy and CasADi-VM Python loops.
 
-Targets (issue 5, this 2-core machine): one 6,000-step IT2 rollout <= 0.1 s on one core
+Our targets (on a 2-core machine): one 6,000-step IT2 rollout <= 0.1 s on one core
 (T1 <= 0.05 s); a batch of 30 IT2 rollouts <= 2 s on both cores; >= 100x the plain loop.
 """
 

@@ -5,13 +5,13 @@ and the robot's dynamics, compiles a timing loop with ``cc -O2``, and prints mic
 per call beside the compiled CasADi path called from Python (which pays Python overhead).
 """
 
-import json
 import subprocess
 import tempfile
 import time
 from pathlib import Path
 
-from reports.scenarios import GAIN_NAMES, make_controller
+from reports.controllers import controller
+from reports.records import TuneRecord
 from reports.stages.export import export
 
 GAINS = [30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0]
@@ -59,9 +59,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         build = Path(tmp)
         for kind in ("t1", "it2"):
-            (build / f"tune_{kind}.json").write_text(
-                json.dumps({"controller": kind, "gains": GAINS, "gain_names": list(GAIN_NAMES)})
-            )
+            TuneRecord.given(kind, GAINS).write(build / f"tune_{kind}.json")
         out = export(build)
         (out / "bench.c").write_text(HARNESS % CALLS)
         sources = ["bench.c", "t1_joint1.c", "it2_joint1.c", "robot_forward_dynamics.c",
@@ -69,7 +67,7 @@ def main() -> None:
         subprocess.run(["cc", "-O2", "-std=c99", "-o", "bench", *sources, "-lm"], cwd=out,
                        check=True)  # fmt: skip
         timings = subprocess.run([str(out / "bench")], capture_output=True, text=True).stdout
-    law = make_controller("it2").pd_function
+    law = controller("it2").fuzzy().pd_function
     start = time.perf_counter()
     for _ in range(2000):
         law(0.01, 0.01, 30.0, 1.0, 40.0)

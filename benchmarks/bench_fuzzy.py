@@ -1,10 +1,14 @@
-"""Speed of the fuzzy controllers: compiled CasADi vs plain numpy vs pyit2fls (issue 3).
+"""Speed of the fuzzy controllers: compiled CasADi vs plain numpy vs pyit2fls.
 
 Time per evaluation of the compiled T1 and IT2 controllers (K = 101) over a batch of
 100,000 inputs (``function.map``, one core), beside the vectorised numpy reference
 (:mod:`fuzzy.reference`, literal 49 rules) and pyit2fls at the same K (on a smaller
 sample, scaled per evaluation). Targets: IT2 <= 3 us, T1 <= 1.5 us per evaluation, and
 >= 300x faster than pyit2fls. pyit2fls is optional: skipped with a message if absent.
+
+Every ``min_max`` mode of :mod:`fuzzy.controllers` is timed; the notes print each inlined
+mode's compiled speed-up over ``fmin`` (the line ``... speed-up over fmin (compiled): ...``),
+the figure quoted in :class:`fuzzy.IT2Settings`.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ import time
 
 import numpy as np
 
-from fuzzy import IT2Controller, T1Controller
+from fuzzy import MIN_MAX_MODES, IT2Controller, T1Controller
 from fuzzy import reference as ref
 from model.codegen import compile_function
 
@@ -118,13 +122,18 @@ def main() -> None:
             start = time.process_time()
             u_p = pyit2fls_fn(e[:N_PYIT2FLS], de[:N_PYIT2FLS])
             t_p = (time.process_time() - start) / N_PYIT2FLS
-        for mode in ("fmin", "select"):
+        t_fmin = None
+        for mode in MIN_MAX_MODES:
             ctl = cls(min_max=mode)
             start = time.perf_counter()
             mapped = compile_function(ctl.function.map(N_BATCH))
             build = time.perf_counter() - start
             mapped(*args)
             t_c = _best(lambda m=mapped: m(*args)) / N_BATCH
+            if mode == "fmin":
+                t_fmin = t_c
+            else:
+                notes.append(f"{label} {mode}: speed-up over fmin (compiled): {t_fmin / t_c:.1f}x")
             out = mapped(*args)
             got = np.asarray(out[0] if isinstance(out, tuple | list) else out).ravel()
             p_cols = (f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x" if t_p is not None
@@ -144,7 +153,8 @@ def main() -> None:
     for note in notes:
         print(note)
     print("pyit2fls T1 CoG uses trapezoid weights (half weight at y = +-1), not the discrete "
-          "centroid of issue 3 (checked: equal to 3e-16 with those weights); its IT2 KM matches.")
+          "centroid of fuzzy.inference.centroid (checked: equal to 3e-16 with those weights); "
+          "its IT2 KM matches.")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 
 Also reports the cold generate-and-compile time of the model (every symbolic Function of the
 robot bundled into one Function, compiled into a fresh temporary build folder, so no cache
-helps). Targets from issue 2: <= 1 microsecond per state compiled on one core; cold compile
+helps). Our targets: <= 1 microsecond per state compiled on one core; cold compile
 under 10 s. Nothing here is asserted: numbers are printed only.
 """
 

@@ -1,4 +1,4 @@
-"""Benchmark of Social Spider Optimization (issue 4, Performance).
+"""Benchmark of Social Spider Optimization: overhead and final costs at equal budget.
 
 1. The optimizer's own overhead per iteration (cost excluded), N = 30, d = 9.
 2. Final costs at equal evaluation budget against scipy's differential

@@ -1,4 +1,4 @@
-"""Type-1 and interval Type-2 PD-like Mamdani fuzzy controllers (issue 3).
+"""Type-1 and interval Type-2 PD-like Mamdani fuzzy controllers.
 
 Both controllers map the normalised error ``e`` and error rate ``de`` (dimensionless,
 saturated to [-1, 1]) to a normalised output ``u`` in [-1, 1], through: triangular
@@ -41,7 +41,8 @@ __all__ = [
     "DEFAULT_IT2_PARTITION",
 ]
 
-#: Type-1 default sets: seven triangles, half-width 1/3, height 1 (issue 3 assumption).
+#: Type-1 default sets: seven triangles, half-width 1/3, height 1 (our assumption, documented
+#: in :mod:`fuzzy.sets`).
 DEFAULT_T1_PARTITION: Partition = Partition.uniform()
 
 #: IT2 default sets: upper as the T1 sets, lower half-width 0.2 and height 0.8.
@@ -107,9 +108,8 @@ class T1Settings:
         How ``min``/``max`` are emitted in the CasADi graph; all give bit-identical
         outputs. ``fmin`` (default): one SX instruction each, the smallest graph and the
         fastest C compile, but each is a libm call in the compiled code. ``select``
-        (``if_else``) and ``arithmetic`` (``c a + (1 - c) b``) inline in C: about 2.5x and
-        1.8x faster compiled evaluation for a 2.2x larger graph (gcc compile of a graph
-        that inlines three IT2 controllers: about 4x and 2x longer).
+        (``if_else``) and ``arithmetic`` (``c a + (1 - c) b``) inline in C: faster
+        compiled evaluation for a larger graph, measured in :class:`IT2Settings`.
 
     Raises
     ------
@@ -162,8 +162,11 @@ class IT2Settings:
         outputs. ``fmin`` (default): one SX instruction each, the smallest graph and the
         fastest C compile, but each is a libm call in the compiled code. ``select``
         (``if_else``) and ``arithmetic`` (``c a + (1 - c) b``) inline in C: about 2.5x and
-        1.8x faster compiled evaluation for a 2.2x larger graph (gcc compile of a graph
-        that inlines three IT2 controllers: about 4x and 2x longer).
+        1.8x faster compiled evaluation of the IT2 controller (K = 101) for a 2.2x larger
+        graph, as measured by ``make bench`` (``benchmarks/bench_fuzzy.py``, its lines
+        "IT2 select/arithmetic: speed-up over fmin (compiled)" and its ``instr`` column) on
+        a 2-core machine; T1 gains a little more. The gcc compile of a graph that inlines
+        three IT2 controllers takes about 4x and 2x longer.
     type_reducer : {"closed_form", "km", "ekm", "eiasc"}
         Karnik-Mendel implementation in the CasADi graph: ``closed_form`` (default; every
         switch point via prefix sums, branch-free), ``km`` (paper Figure 8, unrolled

@@ -9,8 +9,8 @@ The triangle formula :func:`triangle` is the single source of truth for membersh
 values: the CasADi graphs, the output-grid constants and the numpy reference all call
 it, with the element-wise ``minimum``/``maximum`` of their backend.
 
-Default sets (the paper's Figure 10 is not in its text; this is the project's documented
-assumption, issue 3): centres ``-1, -2/3, -1/3, 0, 1/3, 2/3, 1``; Type-1 sets and IT2
+Default sets (the paper's Figure 10 is not in its text; this is the project's own
+assumption): centres ``-1, -2/3, -1/3, 0, 1/3, 2/3, 1``; Type-1 sets and IT2
 upper sets have half-width 1/3 and height 1 (NB and PB are whole triangles whose outer
 half lies outside the universe); IT2 lower sets have half-width 0.2 and height 0.8.
 """
@@ -272,7 +272,23 @@ class Partition:
         return cls(labels, tuple(Triangle.symmetric(c, half_width, height) for c in centres))
 
     def index(self, label: str) -> int:
-        """Return the position of ``label`` (raises ValueError naming it if unknown)."""
+        """Return the position of a set, given its label.
+
+        Parameters
+        ----------
+        label : str
+            One of :attr:`labels`.
+
+        Returns
+        -------
+        int
+            Its position in :attr:`sets`.
+
+        Raises
+        ------
+        ValueError
+            If ``label`` is unknown (the message names it and the known labels).
+        """
         try:
             return self.labels.index(label)
         except ValueError:
@@ -410,7 +426,23 @@ class IT2Partition:
         return Partition(self.labels, self.lower)
 
     def index(self, label: str) -> int:
-        """Return the position of ``label`` (raises ValueError naming it if unknown)."""
+        """Return the position of a set, given its label (the same in both partitions).
+
+        Parameters
+        ----------
+        label : str
+            One of :attr:`labels`.
+
+        Returns
+        -------
+        int
+            Its position in the upper and lower partitions.
+
+        Raises
+        ------
+        ValueError
+            If ``label`` is unknown (the message names it and the known labels).
+        """
         return self.upper_partition.index(label)
 
     def is_antisymmetric(self) -> bool:

@@ -13,9 +13,9 @@ Inverse kinematics (paper eqs. 16-18, generalised to L_a != L_b): with ``d_i = |
     alpha_C = acos((L_b^2 + d^2 - L_a^2) / (2 L_b d))   (angle at C between C->A and B->C)
     theta_a = phi + sigma alpha_A,   theta_b = phi - sigma alpha_C.
 
-For L_a = L_b = L both reduce to ``psi = acos(d / 2L)``, the issue's formula. Outside the reach the
-``acos`` argument leaves [-1, 1] and the expressions evaluate to NaN (no exception inside a
-symbolic function); the numeric helpers of :class:`model.robot.Robot3RRR` raise instead.
+For L_a = L_b = L both reduce to ``psi = acos(d / 2L)``, the equal-length form. Outside the
+reach the ``acos`` argument leaves [-1, 1] and the expressions evaluate to NaN (no exception
+inside a symbolic function); the numeric helpers of :class:`model.robot.Robot3RRR` raise instead.
 
 The functions below build expressions from given SX symbols; :mod:`model.robot` wraps them in
 named ``casadi.Function`` objects.
@@ -74,7 +74,7 @@ def inverse_kinematics_expr(
         distance = ca.sqrt(distance_sq)
         phi = ca.atan2(dy, dx)
         if length_a == length_b:
-            # The form psi = acos(d / 2L): one acos serves both angles.
+            # The equal-length form psi = acos(d / 2L): one acos serves both angles.
             angle_at_a = ca.acos(distance / (2.0 * length_a))
             angle_at_c = angle_at_a
         else:

@@ -21,6 +21,7 @@ METRIC_UNITS: dict[str, str] = {
     **{f"tau_peak_{i}": "N m" for i in (1, 2, 3)},
     **{f"effort_{i}": "N^2 m^2 s" for i in (1, 2, 3)},
     **{f"chattering_{i}": "N m" for i in (1, 2, 3)},
+    "chattering_max": "N m",
     "ise": "m^2 s",
     "iae": "m s",
     "itae": "m s^2",
@@ -46,7 +47,8 @@ def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, st
     dict
         ``name -> (value, unit)``. ``chattering_i`` is the RMS of the change of torque
         ``i`` from one control period to the next: a loop chattering at the sampling rate
-        shows up here even when its position error is tiny.
+        shows up here even when its position error is tiny. ``chattering_max`` is the
+        largest of the three, the worst joint's chattering, N m.
     """
     h = float(control_period)
     e_p = result.p_desired - result.p
@@ -71,4 +73,5 @@ def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, st
         values[f"tau_peak_{i + 1}"] = peak[i]
         values[f"effort_{i + 1}"] = effort[i]
         values[f"chattering_{i + 1}"] = chatter[i]
+    values["chattering_max"] = max(values[f"chattering_{i}"] for i in (1, 2, 3))
     return {name: (float(values[name]), unit) for name, unit in METRIC_UNITS.items()}

@@ -1,8 +1,8 @@
 """Physical parameters of the planar 3-RRR parallel robot, in one frozen dataclass.
 
 The paper (Hassan et al., "SSO-based IT2FLC of a 3-RRR robot") gives the structure of the robot but
-no numbers. Every default below is therefore *our assumption*, chosen as issue 2 prescribes and
-reasoned about in the field's docstring. All values are SI: metres, kilograms, kg m^2, N m s/rad.
+no numbers. Every default below is therefore *our assumption*, stated and reasoned about in the
+field's docstring. All values are SI: metres, kilograms, kg m^2, N m s/rad.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class RobotParameters:
     """
 
     active_link_length: float = 0.244
-    """L_a in m: length A_i -> B_i of every active bar. Our assumption (issue 2): 0.244 m, the
+    """L_a in m: length A_i -> B_i of every active bar. Our assumption: 0.244 m, the
     value for which the equilateral base of side 0.6 m keeps cond(J_a) below about 1.22 over the
     paper's square trajectory."""
 

@@ -100,7 +100,8 @@ class Robot3RRR:
     Parameters
     ----------
     params : RobotParameters, optional
-        Parameter set; defaults to ``RobotParameters()`` (the issue's assumptions).
+        Parameter set; defaults to ``RobotParameters()`` (our assumptions, documented in
+        :mod:`model.parameters`).
     **overrides
         Field overrides applied on top of ``params`` (for example ``end_effector_mass=0.2``).
 

@@ -98,9 +98,9 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     Returns
     -------
     casadi.Function
-        ``step(x, theta_d, dtheta_d, ref, d, gains) -> (x_next, p, theta_a, tau, alive)``
+        ``step(x, theta_d, dtheta_d, desired, d, gains) -> (x_next, p, theta_a, tau, alive)``
         with ``x = [p; v; alive]`` (5,): position (m), velocity (m/s) and a 0/1 flag;
-        ``ref = [p_d; v_d; a_d]`` (6,) the desired end-effector motion; the other outputs
+        ``desired = [p_d; v_d; a_d]`` (6,) the desired end-effector motion; the other outputs
         describe the state at the start of the period.
     """
     _check_law(control_law)
@@ -108,7 +108,7 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     x = ca.SX.sym("x", 5)
     theta_d = ca.SX.sym("theta_d", 3)
     dtheta_d = ca.SX.sym("dtheta_d", 3)
-    ref = ca.SX.sym("ref", 6)
+    desired = ca.SX.sym("desired", 6)
     d = ca.SX.sym("d", 3)
     gains = ca.SX.sym("gains", n_gains)
     p, v, alive = x[0:2], x[2:4], x[4]
@@ -117,7 +117,7 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     e = _wrap(theta_d - theta_a)
     de = dtheta_d - j_a @ v
     if control_law.n_in() == 4:
-        tau = control_law(e, de, gains, ca.vertcat(p, v, ref))
+        tau = control_law(e, de, gains, ca.vertcat(p, v, desired))
     else:
         tau = control_law(e, de, gains)
     integrate = rk4_step(robot.state_derivative, settings.substeps)
@@ -129,9 +129,9 @@ def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Fu
     x_next = ca.vertcat(ca.if_else(ok, x_new, x[0:4]), ok)
     return ca.Function(
         "closed_loop_step",
-        [x, theta_d, dtheta_d, ref, d, gains],
+        [x, theta_d, dtheta_d, desired, d, gains],
         [x_next, p, theta_a, tau, alive],
-        ["x", "theta_d", "dtheta_d", "ref", "d", "gains"],
+        ["x", "theta_d", "dtheta_d", "desired", "d", "gains"],
         ["x_next", "p", "theta_a", "tau", "alive"],
     )
 
@@ -304,7 +304,7 @@ class ClosedLoopSimulator:
         self.t = np.arange(self.n_steps) * h
         p_d, v_d, a_d = trajectory.sample(self.t)
         self.p_desired = p_d
-        self.reference = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
+        self.desired = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
         self.theta_desired, self.dtheta_desired = _desired_joints(robot, p_d, v_d)
         if disturbance is None:
             self.disturbance = np.zeros((self.n_steps, 3))
@@ -364,7 +364,7 @@ class ClosedLoopSimulator:
             np.tile(self._x0[:, None], (1, n)),
             np.tile(self.theta_desired.T, (1, n)),
             np.tile(self.dtheta_desired.T, (1, n)),
-            np.tile(self.reference.T, (1, n)),
+            np.tile(self.desired.T, (1, n)),
             np.tile(self.disturbance.T, (1, n)),
             gains.T,
         )
@@ -378,7 +378,7 @@ class ClosedLoopSimulator:
         ]
 
     def simulate_stepwise(self, gains: np.ndarray) -> SimulationResult:
-        """Reference path: a plain Python loop over the (uncompiled) step Function.
+        """Slow path for checking: a plain Python loop over the (uncompiled) step Function.
 
         Parameters
         ----------
@@ -393,7 +393,7 @@ class ClosedLoopSimulator:
                 x,
                 self.theta_desired[k],
                 self.dtheta_desired[k],
-                self.reference[k],
+                self.desired[k],
                 self.disturbance[k],
                 gains,
             )
@@ -454,16 +454,16 @@ def _rollout_function(step: ca.Function, n_steps: int, n_gains: int) -> ca.Funct
     x0 = ca.MX.sym("x0", 4)
     theta_d = ca.MX.sym("theta_d", 3, n_steps)
     dtheta_d = ca.MX.sym("dtheta_d", 3, n_steps)
-    ref = ca.MX.sym("ref", 6, n_steps)
+    desired = ca.MX.sym("desired", 6, n_steps)
     d = ca.MX.sym("d", 3, n_steps)
     gains = ca.MX.sym("gains", n_gains)
     _, p, theta, tau, alive = accumulate(
-        ca.vertcat(x0, 1), theta_d, dtheta_d, ref, d, ca.repmat(gains, 1, n_steps)
+        ca.vertcat(x0, 1), theta_d, dtheta_d, desired, d, ca.repmat(gains, 1, n_steps)
     )
     return ca.Function(
         f"closed_loop_rollout_{n_steps}",
-        [x0, theta_d, dtheta_d, ref, d, gains],
+        [x0, theta_d, dtheta_d, desired, d, gains],
         [p, theta, tau, alive],
-        ["x0", "theta_d", "dtheta_d", "ref", "d", "gains"],
+        ["x0", "theta_d", "dtheta_d", "desired", "d", "gains"],
         ["p", "theta_a", "tau", "alive"],
     )

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PROFILES", "WaypointTrajectory", "quintic_profile", "time_law"]
+__all__ = ["PROFILES", "WaypointTrajectory", "time_law"]
 
 # Coefficients of s(u) = sum c_k u^k, lowest power first.
 PROFILES: dict[str, tuple[float, ...]] = {
@@ -62,11 +62,6 @@ def time_law(u: np.ndarray, profile: str = "quintic") -> tuple[np.ndarray, np.nd
     return law(u), np.where(inside, law.deriv(1)(u), 0.0), np.where(inside, law.deriv(2)(u), 0.0)
 
 
-def quintic_profile(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The quintic time law, ``time_law(u, "quintic")``."""
-    return time_law(u, "quintic")
-
-
 def _point(value: Sequence[float], what: str) -> tuple[float, float]:
     point = np.asarray(value, dtype=float)
     if point.shape != (2,) or not np.all(np.isfinite(point)):
@@ -76,7 +71,7 @@ def _point(value: Sequence[float], what: str) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class WaypointTrajectory:
-    """Straight rest-to-rest quintic moves from ``start`` through ``waypoints``, then a hold.
+    """Straight rest-to-rest moves from ``start`` through ``waypoints``, then a hold.
 
     Parameters
     ----------

@@ -22,13 +22,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", required=True)
     for name in STAGES:
-        try:
-            module = importlib.import_module(f"reports.stages.{name}")
-        except ModuleNotFoundError as error:
-            if error.name != f"reports.stages.{name}":
-                raise
-            continue  # a stage still under construction is simply not offered
-        module.add_parser(subparsers)
+        importlib.import_module(f"reports.stages.{name}").add_parser(subparsers)
     return parser
 
 
@@ -38,7 +32,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except ValueError as error:  # bad values found past argparse: config, gains, settings
+    except (ValueError, FileNotFoundError) as error:  # found past argparse: config, gains, files
         parser.exit(2, f"it2rrr {args.command}: error: {error}\n")
 
 

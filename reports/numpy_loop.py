@@ -14,7 +14,8 @@ import numpy as np
 from fuzzy import reference as fuzzy_reference
 from model import reference_numpy as robot_reference
 from model.parameters import RobotParameters
-from reports.scenarios import Scenario, make_controller, validate_gains
+from reports.controllers import controller, validate_gains
+from reports.scenarios import Scenario
 
 __all__ = ["simulate_numpy"]
 
@@ -57,7 +58,7 @@ def simulate_numpy(
     """
     gains = validate_gains(gains)
     params = params if params is not None else RobotParameters()
-    settings = make_controller(kind).settings
+    settings = controller(kind).fuzzy().settings
     loop = scenario.loop
     h = loop.control_period
     n_steps = int(round((scenario.trajectory.duration if duration is None else duration) / h))

@@ -37,45 +37,62 @@ TUNE_FLAGS :=
 endif
 
 IT2RRR := $(VENV)/bin/it2rrr
-REPORT_CONTROLLERS := t1 it2
+# The controllers of reports/controllers.py (a test keeps these lists equal to the registry):
+# every registered one, and those whose gains the paper published.
+REPORT_CONTROLLERS := t1 it2 pd
+REPORT_PAPER_CONTROLLERS := t1 it2
 REPORT_CASES := I II
 
+# Each stage's prerequisites are the project files it imports (a test checks them against
+# the imports), its data, and its own module.
 REPORT_MODEL_SRC := $(wildcard model/*.py)
 REPORT_FUZZY_SRC := $(wildcard fuzzy/*.py)
 REPORT_SSO_SRC := $(wildcard sso/*.py)
-REPORT_SCENARIO_SRC := reports/scenarios.py reports/scenarios.toml
-REPORT_COMMON_SRC := reports/stages/provenance.py reports/paper_data.json
+REPORT_CORE_SRC := reports/__init__.py reports/cli.py reports/stages/__init__.py \
+	reports/controllers.py reports/scenarios.py reports/scenarios.toml reports/files.py \
+	reports/records.py reports/artifacts.py reports/units.py reports/paper_data.json
+REPORT_TABLE_SRC := reports/paper_tables.py reports/comparison_tables.py reports/claims.py \
+	reports/checks.py reports/provenance.py
 
-TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_SCENARIO_SRC) \
-	reports/stages/tune.py
-SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SCENARIO_SRC) reports/stages/simulate.py
-FIGURES_DEPS := reports/stages/figures.py $(REPORT_COMMON_SRC) $(REPORT_FUZZY_SRC) \
-	$(REPORT_SCENARIO_SRC)
-TABLES_DEPS := reports/stages/tables.py $(REPORT_COMMON_SRC) $(REPORT_FUZZY_SRC) \
-	$(REPORT_SCENARIO_SRC) model/parameters.py
-RENDER_DEPS := reports/stages/render.py reports/report.ipynb $(wildcard reports/templates/*)
+TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_CORE_SRC) \
+	$(wildcard reports/optimizers/*.py) reports/stages/tune.py
+SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC) reports/stages/simulate.py
+FIGURES_DEPS := reports/stages/figures.py reports/paper_tables.py $(REPORT_CORE_SRC) \
+	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
+TABLES_DEPS := reports/stages/tables.py $(REPORT_TABLE_SRC) $(REPORT_CORE_SRC) \
+	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
+BEYOND_DEPS := reports/stages/beyond.py reports/stages/figures.py reports/paper_tables.py \
+	$(SIM_DEPS)
+RENDER_DEPS := reports/stages/render.py reports/html.py reports/narrative.py reports/files.py \
+	reports/__init__.py reports/stages/__init__.py reports/report.ipynb \
+	$(wildcard reports/templates/*)
+EXPORT_DEPS := reports/stages/export.py $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC)
 
 REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
 REPORT_RIPPLE_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c)_ripple.json)
 REPORT_BEYOND := $(BUILD)/beyond.json
 REPORT_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/sim_$(c)_case$(k).json))
-REPORT_PAPER_SIMS := $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/papergains_$(c)_case$(k).json))
+REPORT_PAPER_SIMS := $(foreach c,$(REPORT_PAPER_CONTROLLERS),$(foreach k,$(REPORT_CASES),$(BUILD)/papergains_$(c)_case$(k).json))
 REPORT_MANIFEST := $(BUILD)/figures/manifest.json
 REPORT_RESULTS := $(BUILD)/results.json
 REPORT_HTML := $(BUILD)/index.html
 
-.PHONY: report screenshot
+.PHONY: report screenshot export
+
+# A stage that fails leaves no target behind for make to take as done.
+.DELETE_ON_ERROR:
 
 report: $(REPORT_HTML)
 
 # tune writes tune_C_history.npz first and tune_C.json last.
 $(BUILD)/tune_%.json: $(TUNE_DEPS) | $(STAMP)
-	$(IT2RRR) tune --controller $* --out $@ $(TUNE_FLAGS)
+	$(IT2RRR) tune --controller $* --paper-budget --out $@ $(TUNE_FLAGS)
 
 # Beyond the paper: the same tuning on the ripple-limited cost (make picks this rule for
 # tune_C_ripple.json: its stem is the shorter), then the study that compares everything.
 $(BUILD)/tune_%_ripple.json: $(TUNE_DEPS) | $(STAMP)
-	$(IT2RRR) tune --controller $* --cost rmse_cartesian_ripple_limited --out $@ $(TUNE_FLAGS)
+	$(IT2RRR) tune --controller $* --paper-budget --cost rmse_cartesian_ripple_limited \
+		--out $@ $(TUNE_FLAGS)
 
 # ... and the paper's tuning repeated from other SSO seeds.
 STUDY_SEEDS ?= 1 2 3
@@ -83,13 +100,13 @@ REPORT_SEED_TUNES := $(foreach c,$(REPORT_CONTROLLERS),\
 	$(foreach s,$(STUDY_SEEDS),$(BUILD)/seeds/tune_$(c)_seed$(s).json))
 define REPORT_SEED_RULE
 $(BUILD)/seeds/tune_$(1)_seed$(2).json: $(TUNE_DEPS) | $(STAMP)
-	$(IT2RRR) tune --controller $(1) --seed $(2) --out $$@ $(TUNE_FLAGS) --no-progress
+	$(IT2RRR) tune --controller $(1) --paper-budget --seed $(2) --out $$@ $(TUNE_FLAGS) \
+		--no-progress
 endef
 $(foreach c,$(REPORT_CONTROLLERS),$(foreach s,$(STUDY_SEEDS),\
 	$(eval $(call REPORT_SEED_RULE,$(c),$(s)))))
 
-$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) $(REPORT_SEED_TUNES) \
-		reports/stages/beyond.py $(SIM_DEPS) $(REPORT_COMMON_SRC) reports/stages/figures.py \
+$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) $(REPORT_SEED_TUNES) $(BEYOND_DEPS) \
 		| $(STAMP)
 	$(IT2RRR) beyond --build $(BUILD) --seeds $(STUDY_SEEDS)
 
@@ -104,16 +121,15 @@ $(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_SIM_RULE,$(c))))
 
 # The paper's own gains (its Tables 3-4, from reports/paper_data.json) on our model, untuned:
 # the evidence of whether the paper's ranking comes from its gains or from the fuzzy sets.
-REPORT_PAPER_GAINS_PY := import sys; from reports.stages.provenance import paper_gains_csv as g; \
+REPORT_PAPER_GAINS_PY := import sys; from reports.artifacts import paper_gains_csv as g; \
 	print(g(sys.argv[1]))
 define REPORT_PAPER_SIM_RULE
-$(BUILD)/papergains_$(1)_case%.json: reports/paper_data.json reports/stages/provenance.py \
-		$(SIM_DEPS) | $(STAMP)
+$(BUILD)/papergains_$(1)_case%.json: $(SIM_DEPS) | $(STAMP)
 	gains=$$$$($(PY) -c '$(REPORT_PAPER_GAINS_PY)' $(1)) && \
-	$(IT2RRR) simulate --controller $(1) --case $$* --gains $$$$gains \
+	$(IT2RRR) simulate --controller $(1) --case $$* --gains $$$$gains --gains-label paper \
 		--out $$(@:.json=.npz) --allow-infeasible
 endef
-$(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_PAPER_SIM_RULE,$(c))))
+$(foreach c,$(REPORT_PAPER_CONTROLLERS),$(eval $(call REPORT_PAPER_SIM_RULE,$(c))))
 
 $(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(FIGURES_DEPS) | $(STAMP)
 	$(IT2RRR) figures --build $(BUILD)
@@ -144,3 +160,9 @@ $(BUILD)/screenshot.png: $(REPORT_HTML)
 		cat $$profile.log >&2; rm -rf $$profile $$profile.log $(abspath $@).tmp.png; exit 1; \
 	fi
 	@echo "screenshot: $@ (1280 x 4000 px, the top of the page)"
+
+# make export: the tuned controllers and the robot dynamics as standalone C (see README).
+export: $(BUILD)/export/manifest.json
+
+$(BUILD)/export/manifest.json: $(REPORT_TUNES) $(EXPORT_DEPS) | $(STAMP)
+	$(IT2RRR) export --build $(BUILD)

@@ -1,26 +1,18 @@
-"""The paper's scenarios, the wiring of its 9-gain fuzzy PD controllers, and the tuning cost.
+"""The paper's scenarios, the tuning settings and the tuning cost.
 
 Everything here is read from ``reports/scenarios.toml`` (or a file of the same layout) so
-that each assumption about the scenarios is written once. ``model`` knows nothing of
-fuzzy logic and ``fuzzy`` nothing of the robot; this module joins them.
-
-Sign convention
----------------
-Table 1 maps (e = PB, de = Z) to NM: a large positive error asks for a negative output.
-It is therefore written for ``e = measured - desired``. The simulator passes the control
-law ``e = desired - measured`` (the usual convention, and the one the paper prints), so
-each joint's torque is ``tau_i = K_o_i * FLC(sat(-K_p_i e_i), sat(-K_d_i de_i))``, a
-negative feedback. Feeding the FLC ``+e`` as printed makes a positive feedback that drives
-the robot out of its workspace (``error_sign=+1``, kept only to show that in a test).
+that each assumption about the scenarios is written once; no value falls back silently to a
+code default. ``model`` knows nothing of fuzzy logic and ``fuzzy`` nothing of the robot; this
+module and :mod:`reports.controllers` join them.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -28,25 +20,20 @@ import numpy as np
 from model import Robot3RRR
 from model.simulation import ClosedLoopSimulator, LoopSettings, SimulationResult
 from model.trajectory import WaypointTrajectory
+from reports.controllers import controller
 
 __all__ = [
-    "GAIN_NAMES",
     "COSTS",
     "DEFAULT_CONFIG",
     "Scenario",
     "TuningSettings",
     "load_config",
-    "make_controller",
-    "fuzzy_control_law",
-    "validate_gains",
+    "parse_config",
     "make_simulator",
     "scenario_simulator",
     "cost",
 ]
 
-GAIN_NAMES: tuple[str, ...] = (
-    "K_p1", "K_p2", "K_p3", "K_d1", "K_d2", "K_d3", "K_o1", "K_o2", "K_o3",
-)  # fmt: skip
 COSTS: dict[str, str] = {
     "rmse_cartesian": "m",
     "rmse_cartesian_ripple_limited": "m",
@@ -93,33 +80,60 @@ class Scenario:
 
 @dataclass(frozen=True)
 class TuningSettings:
-    """SSO settings of the tuning stage (the paper's Table 2, and the quick budget).
+    """Settings of the tuning stage (the ``[tuning]`` table of the scenario file).
 
     Parameters
     ----------
-    n_spiders, n_iterations : int
-        Population and iterations (the paper: 30 and 30).
+    optimizer : str
+        The default optimizer, a key of :data:`reports.optimizers.OPTIMIZERS`.
+    budget : int
+        Cost evaluations of one tuning, the same for every optimizer.
+    quick_budget : int
+        The budget of ``make report QUICK=1``.
     lower_bound, upper_bound : float
         The box of every gain (the paper: 0.01 and 50).
     cost : str
         The tuning cost, a key of :data:`COSTS`.
     seed : int
-        SSO's seed.
-    quick_n_spiders, quick_n_iterations : int
-        The budget of ``make report QUICK=1``.
+        The optimizer's seed.
     ripple_limit : float
         Torque ripple limit of the ripple-limited cost, N m.
+    optimizers : dict
+        Each optimizer's own settings, ``{name: {setting: value}}`` (``[tuning.sso]`` ...);
+        the keys ``quick_*`` replace their namesakes under ``--quick``.
     """
 
-    n_spiders: int
-    n_iterations: int
+    optimizer: str
+    budget: int
+    quick_budget: int
     lower_bound: float
     upper_bound: float
     cost: str
     seed: int
-    quick_n_spiders: int
-    quick_n_iterations: int
-    ripple_limit: float = 0.05
+    ripple_limit: float
+    optimizers: dict[str, dict[str, Any]]
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """The box ``(lower_bound, upper_bound)`` of every gain."""
+        return (self.lower_bound, self.upper_bound)
+
+    def optimizer_settings(self, name: str, *, quick: bool = False) -> dict[str, Any]:
+        """Return the configured settings of optimizer ``name`` (the quick ones if asked).
+
+        Parameters
+        ----------
+        name : str
+            Optimizer name.
+        quick : bool
+            Replace each setting by its ``quick_`` namesake where one is configured.
+        """
+        table = dict(self.optimizers.get(name, {}))
+        plain = {k: v for k, v in table.items() if not k.startswith("quick_")}
+        if quick:
+            plain.update({k[len("quick_"):]: v for k, v in table.items()
+                          if k.startswith("quick_")})  # fmt: skip
+        return plain
 
 
 def _require(table: dict, key: str, where: str):
@@ -152,33 +166,60 @@ def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], Tu
         config = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{path}: not valid TOML: {error}") from error
-    where = str(path)
+    return parse_config(config, str(path))
+
+
+def parse_config(
+    config: dict[str, Any], where: str = "config"
+) -> tuple[dict[str, Scenario], TuningSettings]:
+    """Build the scenarios and the tuning settings from a parsed scenario file.
+
+    Parameters
+    ----------
+    config : dict
+        The TOML content (as ``tomllib`` returns it, or as a build record stores it).
+    where : str
+        Named in error messages (the file).
+
+    Returns
+    -------
+    scenarios : dict of str to Scenario
+    tuning : TuningSettings
+
+    Raises
+    ------
+    ValueError
+        On a missing key or a malformed value, naming the table and the key.
+    """
     traj = _require(config, "trajectory", where)
-    loop_table = config.get("loop", {})
+    loop_table = _require(config, "loop", where)
     try:
         trajectory = WaypointTrajectory(
             start=tuple(_require(traj, "start", f"{where} [trajectory]")),
             waypoints=tuple(tuple(w) for w in _require(traj, "waypoints", f"{where} [trajectory]")),
-            segment_duration=traj.get("segment_duration", 0.5),
-            hold_duration=traj.get("hold_duration", 0.5),
-            profile=traj.get("profile", "quintic"),
+            segment_duration=_require(traj, "segment_duration", f"{where} [trajectory]"),
+            hold_duration=_require(traj, "hold_duration", f"{where} [trajectory]"),
+            profile=_require(traj, "profile", f"{where} [trajectory]"),
         )
         loop = LoopSettings(**loop_table)
     except TypeError as error:
         raise ValueError(f"{where}: {error}") from error
     scenarios = {}
     for name, case in _require(config, "case", where).items():
+        at = f"{where} [case.{name}]"
         scenarios[name] = Scenario(
             name=name,
-            description=str(case.get("description", f"Case {name}")),
+            description=str(_require(case, "description", at)),
             trajectory=trajectory,
-            disturbance_amplitude=float(case.get("disturbance_amplitude", 0.0)),
-            disturbance_frequency=float(case.get("disturbance_frequency", 0.0)),
+            disturbance_amplitude=float(_require(case, "disturbance_amplitude", at)),
+            disturbance_frequency=float(_require(case, "disturbance_frequency", at)),
             loop=loop,
         )
-    tuning_table = _require(config, "tuning", where)
+    tuning_table = dict(_require(config, "tuning", where))
+    optimizers = {k: tuning_table.pop(k) for k in list(tuning_table)
+                  if isinstance(tuning_table[k], dict)}  # fmt: skip
     try:
-        tuning = TuningSettings(**tuning_table)
+        tuning = TuningSettings(**tuning_table, optimizers=optimizers)
     except TypeError as error:
         raise ValueError(f"{where} [tuning]: {error}") from error
     if tuning.cost not in COSTS:
@@ -188,80 +229,6 @@ def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], Tu
     return scenarios, tuning
 
 
-def make_controller(kind: str, min_max: str = "fmin"):
-    """Build the paper's T1 or IT2 fuzzy controller with the default sets.
-
-    Parameters
-    ----------
-    kind : {"t1", "it2"}
-        Which controller.
-    min_max : {"fmin", "select", "arithmetic"}
-        How min and max are written in the graph (see :class:`fuzzy.T1Settings`): the
-        outputs are bit-identical; ``"select"`` runs about 1.6 times faster compiled and
-        compiles about 5 times longer, so it pays only over many rollouts (tuning).
-    """
-    from fuzzy import IT2Controller, T1Controller
-
-    controllers = {"t1": T1Controller, "it2": IT2Controller}
-    if kind not in controllers:
-        raise ValueError(f"unknown controller {kind!r}; choose from {sorted(controllers)}")
-    return controllers[kind](min_max=min_max)
-
-
-def fuzzy_control_law(controller, *, error_sign: int = -1) -> ca.Function:
-    """The paper's three joint controllers as one control law for the simulator.
-
-    Parameters
-    ----------
-    controller : fuzzy.T1Controller or fuzzy.IT2Controller
-        Supplies ``pd_function(e, de, k_p, k_d, k_o) -> u``.
-    error_sign : {-1, +1}
-        -1 (default) feeds the FLC ``measured - desired``, the convention Table 1 is
-        written for (see the module docstring); +1 feeds it the printed
-        ``desired - measured`` and gives a positive feedback.
-
-    Returns
-    -------
-    casadi.Function
-        ``law(e, de, gains) -> tau`` with gains in the paper's order :data:`GAIN_NAMES`.
-    """
-    if error_sign not in (-1, 1):
-        raise ValueError(f"error_sign must be -1 or +1, got {error_sign!r}")
-    e = ca.SX.sym("e", 3)
-    de = ca.SX.sym("de", 3)
-    gains = ca.SX.sym("gains", 9)
-    tau = ca.vertcat(
-        *(
-            controller.pd_function(
-                error_sign * e[i], error_sign * de[i], gains[i], gains[3 + i], gains[6 + i]
-            )[0]
-            for i in range(3)
-        )
-    )
-    return ca.Function("fuzzy_pd_law", [e, de, gains], [tau], ["e", "de", "gains"], ["tau"])
-
-
-def validate_gains(gains: Sequence[float] | np.ndarray) -> np.ndarray:
-    """Check a 9-gain vector (paper order :data:`GAIN_NAMES`) and return it as an array.
-
-    Raises
-    ------
-    ValueError
-        Wrong length, NaN or infinite entries, or negative gains, naming the offender.
-    """
-    array = np.asarray(gains, dtype=float).ravel()
-    if array.size != len(GAIN_NAMES):
-        raise ValueError(
-            f"expected {len(GAIN_NAMES)} gains ({', '.join(GAIN_NAMES)}), got {array.size}"
-        )
-    for name, value in zip(GAIN_NAMES, array, strict=True):
-        if not math.isfinite(value):
-            raise ValueError(f"gain {name} is {value}: gains must be finite")
-        if value < 0:
-            raise ValueError(f"gain {name} = {value} is negative: gains must be >= 0")
-    return array
-
-
 def make_simulator(
     kind: str,
     scenario: Scenario,
@@ -269,15 +236,15 @@ def make_simulator(
     robot: Robot3RRR | None = None,
     duration: float | None = None,
     compiled: bool = True,
-    error_sign: int = -1,
     min_max: str = "fmin",
+    law: ca.Function | None = None,
 ) -> ClosedLoopSimulator:
-    """A compiled closed-loop simulator of controller ``kind`` on ``scenario``.
+    """A compiled closed-loop simulator of the registered controller ``kind`` on ``scenario``.
 
     Parameters
     ----------
-    kind : {"t1", "it2"}
-        Which fuzzy controller.
+    kind : str
+        A key of :data:`reports.controllers.CONTROLLERS`.
     scenario : Scenario
         Trajectory, disturbance and loop settings.
     robot : Robot3RRR, optional
@@ -286,12 +253,15 @@ def make_simulator(
         Simulate only the first ``duration`` seconds (default: the whole trajectory).
     compiled : bool
         Generate and compile C (default) or use CasADi's virtual machine.
-    error_sign : {-1, +1}
-        See :func:`fuzzy_control_law`.
     min_max : str
-        See :func:`make_controller` (bit-identical results either way).
+        Graph form of min and max (see :class:`fuzzy.T1Settings`; bit-identical results
+        either way, ``"select"`` compiles slower and runs faster: it pays over a tuning).
+    law : casadi.Function, optional
+        Use this control law instead of the registered one (e.g. a fuzzy law with
+        another error sign, :func:`reports.controllers.fuzzy_control_law`).
     """
-    law = fuzzy_control_law(make_controller(kind, min_max), error_sign=error_sign)
+    if law is None:
+        law = controller(kind).law(min_max)
     return scenario_simulator(law, scenario, robot=robot, duration=duration, compiled=compiled)
 
 
@@ -330,9 +300,7 @@ def scenario_simulator(
     )
 
 
-def cost(
-    result: SimulationResult, name: str = "rmse_cartesian", *, ripple_limit: float = 0.05
-) -> float:
+def cost(result: SimulationResult, name: str, *, ripple_limit: float) -> float:
     """Tuning cost of one rollout, +inf if it is infeasible.
 
     Parameters
@@ -347,7 +315,7 @@ def cost(
         ``chattering_i / ripple_limit`` where it does not. It is continuous at the limit, so
         the optimiser sees how far outside a gain vector lies.
     ripple_limit : float
-        Torque ripple limit, N m (default 0.05: a tenth of the Case II disturbance).
+        Torque ripple limit, N m (``[tuning] ripple_limit`` of the scenario file).
 
     Returns
     -------
@@ -361,6 +329,6 @@ def cost(
     if name == "rmse_cartesian_ripple_limited":
         if not ripple_limit > 0:
             raise ValueError(f"ripple_limit must be > 0 N m, got {ripple_limit!r}")
-        ripple = max(result.metrics[f"chattering_{i}"][0] for i in (1, 2, 3))
+        ripple = result.metrics["chattering_max"][0]
         return result.metrics["rmse_cartesian"][0] * max(1.0, ripple / ripple_limit)
     return result.metrics[name][0]

@@ -10,7 +10,7 @@ Examples
 True
 """
 
-from ._minimize import Settings, minimize
+from ._minimize import minimize
 from ._result import IntermediateResult, SSOHistory, SSOResult
 
-__all__ = ["IntermediateResult", "SSOHistory", "SSOResult", "Settings", "minimize"]
+__all__ = ["IntermediateResult", "SSOHistory", "SSOResult", "minimize"]

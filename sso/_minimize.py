@@ -26,7 +26,7 @@ Distance = Literal["normalized", "raw"]
 
 @dataclass(frozen=True)
 class Settings:
-    """Validated settings of one run of :func:`minimize`.
+    """Validated settings of one run of :func:`minimize` (internal: it takes keywords).
 
     Attributes
     ----------

@@ -29,13 +29,15 @@ def _runs():
 def test_findings_name_the_better_controller_per_cost_and_case():
     lines = findings(SETS, _runs(), 0.05)
     assert len(lines) == 4  # no baseline among SETS
-    assert lines[0].startswith("Tuned with the paper's cost, Case I: T1 has the lower")
-    assert lines[2].startswith("Tuned with the ripple-limited cost, Case I: IT2 has the lower")
+    assert lines["paper_cost_caseI"].startswith(
+        "Tuned with the paper's cost, Case I: T1 has the lower")
+    assert lines["ripple_cost_caseI"].startswith(
+        "Tuned with the ripple-limited cost, Case I: IT2 has the lower")
 
 
 def test_tables_flag_the_ripple_limit_and_degradation():
     runs = _runs()
-    costs = costs_table(SETS, runs, 0.05)
+    costs = costs_table(SETS, runs, 0.05, 0.5)
     assert [r["within_limit"] for r in costs["rows"]] == [False, True, False, True]
     assert costs["rows"][0]["rmse_I"] == 2e-5 * 1e3  # mm
     robust = robustness_table(SETS, runs, {"nominal": None, "heavy": None})

@@ -1,8 +1,18 @@
-"""Every public function and class is documented, and every parameter is named in its docstring."""
+"""Every public function and class is documented, and every parameter is named in its docstring.
+
+A parameter counts as documented when its name starts an entry of the numpy-style
+``Parameters`` (or ``Other Parameters``) section: a line ``name : type`` or, for several
+parameters sharing one description, ``name, other : type`` (the same anchoring as
+python-control's docstring test). A dataclass's constructor parameters are its fields, so
+its ``Attributes`` section counts too (numpy's convention for result objects), as do field
+docstrings written Sphinx style, a string literal after the field.
+"""
 
 import ast
+import dataclasses
 import importlib
 import inspect
+import re
 import textwrap
 
 import pytest
@@ -14,6 +24,7 @@ MODULES = [
     "model.trajectory",
     "model.metrics",
     "fuzzy",
+    "fuzzy.export",
     "sso",
     "reports.scenarios",
     "reports.numpy_loop",
@@ -57,6 +68,28 @@ def _attribute_docstrings(cls) -> str:
     return "\n".join(out)
 
 
+# A numpy section header: a title line underlined with dashes.
+_SECTION = re.compile(r"^([A-Za-z][A-Za-z ]*)\n-{3,}[ \t]*$", re.MULTILINE)
+_PARAMETER_SECTIONS = ("Parameters", "Other Parameters")
+
+
+def _parameters_section(doc: str, titles: tuple[str, ...] = _PARAMETER_SECTIONS) -> str:
+    """The text of the sections named ``titles`` (default the parameter sections)."""
+    headers = list(_SECTION.finditer(doc))
+    parts = []
+    for k, header in enumerate(headers):
+        if header.group(1).strip() in titles:
+            end = headers[k + 1].start() if k + 1 < len(headers) else len(doc)
+            parts.append(doc[header.end() : end])
+    return "\n".join(parts)
+
+
+def _documents(section: str, name: str) -> bool:
+    """Whether ``name`` starts an entry (``name :`` or ``a, name, b :``) of ``section``."""
+    entry = rf"^[ \t]*(?:\w+[ \t]*,[ \t]*)*{re.escape(name)}(?:[ \t]*,[ \t]*\w+)*[ \t]*:"
+    return re.search(entry, section, re.MULTILINE) is not None
+
+
 ITEMS = sorted(_public_callables(), key=lambda item: item[0])
 
 
@@ -69,12 +102,16 @@ def test_documented_with_every_parameter(qualname, obj):
         signature = inspect.signature(target)
     except (TypeError, ValueError):
         return
+    titles = (*_PARAMETER_SECTIONS, "Attributes") if dataclasses.is_dataclass(obj) else None
+    section = _parameters_section(doc, titles) if titles else _parameters_section(doc)
     if inspect.isclass(obj):
-        doc = doc + "\n" + _attribute_docstrings(obj)
+        section = section + "\n" + _attribute_docstrings(obj)
     for parameter in signature.parameters.values():
         if parameter.name in ("self", "cls") or parameter.kind in (
             parameter.VAR_POSITIONAL,
             parameter.VAR_KEYWORD,
         ):
             continue
-        assert parameter.name in doc, f"{qualname}: parameter {parameter.name!r} undocumented"
+        assert _documents(section, parameter.name), (
+            f"{qualname}: parameter {parameter.name!r} has no entry in the Parameters section"
+        )

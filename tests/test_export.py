@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from model import Robot3RRR
-from reports.scenarios import GAIN_NAMES, make_controller
+from reports.controllers import controller
+from reports.records import TuneRecord
 from reports.stages.export import export
 
 GAINS = {
@@ -21,9 +22,7 @@ pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C co
 
 def test_exported_c_reproduces_python(tmp_path):
     for kind, gains in GAINS.items():
-        (tmp_path / f"tune_{kind}.json").write_text(
-            json.dumps({"controller": kind, "gains": gains, "gain_names": list(GAIN_NAMES)})
-        )
+        TuneRecord.given(kind, gains).write(tmp_path / f"tune_{kind}.json")
     out = export(tmp_path)
     build = subprocess.run(
         ["make", "-s", "-C", str(out), "CFLAGS=-O2 -std=c99 -Wall -pedantic -Werror"],
@@ -38,7 +37,7 @@ def test_exported_c_reproduces_python(tmp_path):
     }
     # The same inputs as main.c, through the Python path.
     e, de = [0.01, -0.02, 0.005], [-0.1, 0.05, 0.2]
-    law = make_controller("it2").pd_function
+    law = controller("it2").fuzzy().pd_function
     g = GAINS["it2"]
     tau = np.array([float(law(e[i], de[i], g[i], g[3 + i], g[6 + i])) for i in range(3)])
     np.testing.assert_allclose(values["tau"], tau, rtol=1e-12, atol=1e-12)
@@ -52,19 +51,21 @@ def test_exported_c_reproduces_python(tmp_path):
 
 
 def test_export_without_tuned_gains_says_what_is_missing(tmp_path):
-    with pytest.raises(SystemExit, match="tune_t1.json"):
+    with pytest.raises(FileNotFoundError, match="tune_t1.json"):
         export(tmp_path)
 
 
 def test_tuned_gains_of_the_wrong_controller_or_invalid_are_refused(tmp_path):
-    from reports.stages import read_tuned
-
     path = tmp_path / "tune_t1.json"
-    path.write_text(json.dumps({"controller": "it2", "gains": GAINS["it2"]}))
-    with pytest.raises(SystemExit, match="holds gains of 'it2', not 't1'"):
-        read_tuned(path, "t1", "export")
-    path.write_text(json.dumps({"controller": "t1", "gains": [-1.0] + GAINS["t1"][1:]}))
-    with pytest.raises(SystemExit, match="K_p1 = -1.0 is negative"):
-        read_tuned(path, "t1", "export")
-    path.write_text(json.dumps({"controller": "t1", "gains": GAINS["t1"]}))
-    assert read_tuned(path, "t1", "export")["gains"] == GAINS["t1"]
+    TuneRecord.given("it2", GAINS["it2"]).write(path)
+    with pytest.raises(ValueError, match="holds gains of 'it2', not 't1'"):
+        TuneRecord.read(path, "t1")
+    data = json.loads(path.read_text())
+    path.write_text(json.dumps(dict(data, controller="t1", gains=[-1.0] + GAINS["t1"][1:])))
+    with pytest.raises(ValueError, match="K_p1 = -1.0 is negative"):
+        TuneRecord.read(path, "t1")
+    path.write_text(json.dumps(dict(data, schema_version=1)))
+    with pytest.raises(ValueError, match="schema version 1"):
+        TuneRecord.read(path)
+    TuneRecord.given("t1", GAINS["t1"]).write(path)
+    assert list(TuneRecord.read(path, "t1").gains) == GAINS["t1"]

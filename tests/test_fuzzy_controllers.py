@@ -1,4 +1,4 @@
-"""Properties of the T1 and IT2 controllers' CasADi Functions (issue 3, Tests)."""
+"""Properties of the T1 and IT2 controllers' CasADi Functions."""
 
 import math
 import pickle

@@ -1,13 +1,15 @@
-"""Compiled C (casadi.external) = CasADi VM = exported standalone C (issue 3)."""
+"""Compiled C (casadi.external) = CasADi VM = exported standalone C."""
 
 import ctypes
 import shutil
 import subprocess
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from fuzzy import IT2Controller, T1Controller
+from fuzzy.export import standalone_c
 from model.codegen import compile_function
 
 CC = shutil.which("cc")
@@ -67,9 +69,19 @@ def _build(tmp_path, controller, name, gains):
     assert f"{name}(" in h_path.read_text()
     # Plain C99, warnings are errors, object only: the header alone is the interface.
     strict = subprocess.run(
-        [CC, "-c", "-std=c99", "-Wall", "-pedantic", "-Werror", str(c_path), "-o",
-         str(tmp_path / f"{name}.o")],
-        capture_output=True, text=True,
+        [
+            CC,
+            "-c",
+            "-std=c99",
+            "-Wall",
+            "-pedantic",
+            "-Werror",
+            str(c_path),
+            "-o",
+            str(tmp_path / f"{name}.o"),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert strict.returncode == 0, strict.stderr
     so = tmp_path / f"lib{name}.so"
@@ -122,3 +134,81 @@ def test_export_rejects_bad_names_and_gains(tmp_path):
         T1.export_c(tmp_path, "3abc")
     with pytest.raises(ValueError, match="three finite numbers"):
         T1.export_c(tmp_path, "ok", gains=(1.0, 2.0))
+
+
+def _small_function(kind):
+    sym = ca.SX.sym if kind == "sx" else ca.MX.sym
+    s, v, m = sym("s"), sym("v", 3), sym("m", 2, 2)
+    y = ca.vertcat(s * ca.sin(v[0]) + v[1] * v[2], ca.fmax(v[0], s) - ca.sqrt(v[2] ** 2 + 1))
+    z = ca.mtimes(m, ca.vertcat(v[0], s)) + ca.exp(-s)
+    return ca.Function(f"small_{kind}", [s, v, m], [y, z], ["s", "v", "m"], ["y", "z"])
+
+
+@pytest.mark.parametrize("kind", ["sx", "mx"])
+def test_standalone_c_compiles_strictly_and_reproduces_the_function(tmp_path, kind):
+    function = _small_function(kind)
+    source, header = standalone_c(function, "small", "y and z of a small test function.")
+    prototype = (
+        "int small(double s, const double v[3], const double m[4], double y[2], double z[2])"
+    )
+    assert f"{prototype};" in header and "#ifndef SMALL_H" in header
+    assert "issue" not in source.lower() and "casadi.h" not in source and "malloc" not in source
+    (tmp_path / "small.c").write_text(source)
+    (tmp_path / "small.h").write_text(header)
+    strict = subprocess.run(
+        [
+            CC,
+            "-c",
+            "-std=c99",
+            "-Wall",
+            "-pedantic",
+            "-Werror",
+            str(tmp_path / "small.c"),
+            "-o",
+            str(tmp_path / "small.o"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert strict.returncode == 0, strict.stderr
+    so = tmp_path / "libsmall.so"
+    subprocess.run(
+        [
+            CC,
+            "-std=c99",
+            "-O2",
+            "-shared",
+            "-fPIC",
+            str(tmp_path / "small.c"),
+            "-o",
+            str(so),
+            "-lm",
+        ],
+        check=True,
+    )
+    small = ctypes.CDLL(str(so)).small
+    small.restype = ctypes.c_int
+    vec = ctypes.c_double * 3
+    mat, out = ctypes.c_double * 4, ctypes.c_double * 2
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        s, v, m = rng.normal(), rng.normal(size=3), rng.normal(size=(2, 2))
+        y, z = out(), out()
+        status = small(ctypes.c_double(s), vec(*v), mat(*m.ravel(order="F")), y, z)
+        want_y, want_z = (np.asarray(o).ravel() for o in function(s, v, m))
+        assert status == 0
+        np.testing.assert_allclose(np.array(y), want_y, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.array(z), want_z, rtol=0, atol=1e-12)
+
+
+def test_standalone_c_rejects_unusable_names():
+    x = ca.SX.sym("x")
+    with pytest.raises(ValueError, match="C identifier"):
+        standalone_c(ca.Function("f", [x], [x], ["x"], ["y"]), "int", "doc")
+    with pytest.raises(ValueError, match="C identifier"):
+        standalone_c(ca.Function("f", [x], [x], ["w"], ["y"]), "f_c", "doc")
+    with pytest.raises(ValueError, match="distinct"):
+        standalone_c(ca.Function("f", [x], [x], ["x"], ["f_c"]), "f_c", "doc")
+    sparse = ca.SX.sym("d", ca.Sparsity.diag(2))
+    with pytest.raises(ValueError, match="dense"):
+        standalone_c(ca.Function("f", [sparse], [sparse], ["d"], ["y"]), "f_c", "doc")

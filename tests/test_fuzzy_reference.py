@@ -1,4 +1,4 @@
-"""The numpy reference: the 7 x K aggregation identity and the type reducers (issue 3)."""
+"""The numpy reference: the 7 x K aggregation identity and the type reducers."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Fuzzy sets, partitions, rule table and construction-time validation (issue 3, Bad input)."""
+"""Fuzzy sets, partitions, rule table and construction-time validation."""
 
 import numpy as np
 import pytest
@@ -44,7 +44,7 @@ def test_triangle_rejects_bad_parameters(args, match):
         Triangle(*args)
 
 
-def test_default_partition_is_the_issue_assumption():
+def test_default_partition_is_the_documented_assumption():
     p = Partition.uniform()
     assert p.labels == LABELS
     np.testing.assert_allclose([t.peak for t in p.sets], np.arange(-3, 4) / 3, atol=1e-15)

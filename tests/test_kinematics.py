@@ -228,7 +228,8 @@ def test_singularity_margin_matches_numpy(p):
 
 
 def test_condition_number_stays_low_over_the_paper_square():
-    # Issue 2's design claim for the paper's square (0.10..0.17 m) x (0.27..0.33 m), Case I.
+    # Our design claim (model/parameters.py, active_link_length) for the paper's square
+    # (0.10..0.17 m) x (0.27..0.33 m), Case I.
     xs, ys = np.meshgrid(np.linspace(0.10, 0.17, 15), np.linspace(0.27, 0.33, 13))
     conds = [
         float(ROBOT.singularity_margin([x, y])[1])

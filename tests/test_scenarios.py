@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from model.simulation import LoopSettings
-from reports.scenarios import (
-    GAIN_NAMES,
-    cost,
-    load_config,
-    make_simulator,
-    validate_gains,
-)
+from reports.controllers import CONTROLLERS, GAIN_NAMES, fuzzy_control_law, validate_gains
+from reports.scenarios import cost, load_config, make_simulator
 
 SCENARIOS, TUNING = load_config()
+
+
+def _cost(result, name="rmse_cartesian", ripple_limit=TUNING.ripple_limit):
+    return cost(result, name, ripple_limit=ripple_limit)
+
 HAND_PICKED = [30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0]
 
 
@@ -33,7 +33,10 @@ def test_config_holds_the_documented_defaults():
     assert SCENARIOS["I"].disturbance_amplitude == 0.0
     assert SCENARIOS["II"].disturbance_amplitude == 0.5
     assert SCENARIOS["II"].disturbance_frequency == 10.0
-    assert (TUNING.n_spiders, TUNING.n_iterations) == (30, 30)
+    sso = TUNING.optimizer_settings("sso")
+    assert (sso["n_spiders"], sso["n_iterations"], sso["pf"]) == (30, 30, 0.7)
+    assert TUNING.optimizer_settings("sso", quick=True)["n_spiders"] == 6
+    assert TUNING.budget == 1000 and TUNING.optimizer == "sso"
     assert (TUNING.lower_bound, TUNING.upper_bound) == (0.01, 50.0)
 
 
@@ -43,16 +46,16 @@ def test_hand_picked_gains_track_the_square(case_one):
     assert result.feasible
     assert result.metrics["rmse_cartesian"][0] < 2e-3, kind  # m: "below a few mm"
     assert result.metrics["rmse_joint"][0] < 2e-2, kind  # rad
-    assert cost(result) == result.metrics["rmse_cartesian"][0]
+    assert _cost(result) == result.metrics["rmse_cartesian"][0]
 
 
 def test_the_printed_error_sign_is_a_positive_feedback():
     # Table 1 is written for e = measured - desired; fed desired - measured, the loop diverges.
     for kind in ("t1", "it2"):
-        sim = make_simulator(kind, SCENARIOS["I"], error_sign=+1)
+        sim = make_simulator(kind, SCENARIOS["I"], law=fuzzy_control_law(CONTROLLERS[kind].fuzzy(), error_sign=+1))
         result = sim.simulate(HAND_PICKED)
         assert not result.feasible, kind
-        assert cost(result) == float("inf")
+        assert _cost(result) == float("inf")
 
 
 def test_case_two_disturbance_is_applied_and_degrades_tracking():
@@ -107,6 +110,9 @@ def test_config_errors_name_the_problem(tmp_path):
     with pytest.raises(ValueError, match="not valid TOML"):
         load_config(bad)
     bad.write_text("[trajectory]\nstart = [0.1, 0.2]\n")
+    with pytest.raises(ValueError, match="missing key 'loop'"):  # no silent code default
+        load_config(bad)
+    bad.write_text("[trajectory]\nstart = [0.1, 0.2]\n[loop]\ncontrol_period = 5e-4\n")
     with pytest.raises(ValueError, match="missing key 'waypoints'"):
         load_config(bad)
 
@@ -174,12 +180,12 @@ def test_ripple_limited_cost_penalises_chattering_only():
     sim = make_simulator("it2", SCENARIOS["I"])
     smooth, chattering = sim.simulate_batch(np.array([HAND_PICKED, [50.0] * 9]))
     name = "rmse_cartesian_ripple_limited"
-    assert cost(smooth, name) == cost(smooth)  # ripple far below 0.05 N m
+    assert _cost(smooth, name) == _cost(smooth)  # ripple far below 0.05 N m
     ripple = max(chattering.metrics[f"chattering_{i}"][0] for i in (1, 2, 3))
     assert ripple > 1.0
-    assert cost(chattering, name) == pytest.approx(cost(chattering) * ripple / 0.05)
+    assert _cost(chattering, name) == pytest.approx(_cost(chattering) * ripple / 0.05)
     with pytest.raises(ValueError, match="ripple_limit"):
-        cost(smooth, name, ripple_limit=0.0)
+        _cost(smooth, name, ripple_limit=0.0)
 
 
 def test_select_min_max_gives_bit_identical_rollouts():

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from model import Robot3RRR
+from model.metrics import METRIC_UNITS
 from model.simulation import ClosedLoopSimulator, LoopSettings, build_step
 from model.trajectory import WaypointTrajectory
 
@@ -75,7 +76,8 @@ def test_pd_tracks_the_square_and_metrics_are_consistent(pd_sim):
     m = result.metrics
     assert result.feasible and m["rmse_cartesian"][0] < 1e-3
     assert m["rmse_cartesian"][0] == pytest.approx(np.hypot(m["rmse_x"][0], m["rmse_y"][0]))
-    assert all(unit for _, unit in m.values())
+    assert list(m) == list(METRIC_UNITS) and all(unit for _, unit in m.values())
+    assert m["chattering_max"] == (max(m[f"chattering_{i}"][0] for i in (1, 2, 3)), "N m")
     t = result.t
     assert t[0] == 0.0 and t.size == 6000 and np.allclose(np.diff(t), 5e-4)
 

@@ -1,4 +1,4 @@
-"""SSO against pure random search at equal evaluation budget (issue 4, Tests).
+"""SSO against pure random search at equal evaluation budget.
 
 Settings are the paper's (N = 30 spiders, 30 iterations, about 1020
 evaluations).  For each of the eight problems (four functions, optimum at
@@ -57,7 +57,7 @@ def runs(name: str, shifted: bool) -> tuple[np.ndarray, np.ndarray]:
 # coordinates.  On Ackley in [-32.768, 32.768]^9, whose far field is flat, the
 # collapse point is near the centre of the box: the centred optimum is found
 # (median 8 against 18), the shifted one is not (median 17.9 against 18.0,
-# 10 wins of 20).  This is the centre bias the issue asks the tests to expose;
+# 10 wins of 20).  This is SSO's centre bias, which these tests expose on purpose;
 # it is kept visible as a strict xfail rather than hidden by a chosen budget.
 KNOWN_FAILURES = {("ackley", True)}
 

@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model.trajectory import PROFILES, WaypointTrajectory, quintic_profile, time_law
+from model.trajectory import PROFILES, WaypointTrajectory, time_law
 
 SQUARE = WaypointTrajectory(
     start=(0.135, 0.30),
@@ -12,14 +12,20 @@ SQUARE = WaypointTrajectory(
 
 
 def test_quintic_boundary_conditions():
-    s, ds, dds = quintic_profile(np.array([0.0, 1.0]))
+    s, ds, dds = time_law(np.array([0.0, 1.0]), "quintic")
     np.testing.assert_allclose(s, [0.0, 1.0])
     np.testing.assert_allclose(ds, [0.0, 0.0])
     np.testing.assert_allclose(dds, [0.0, 0.0])
-    s, ds, dds = quintic_profile(np.array([0.5]))
+    s, ds, dds = time_law(np.array([0.5]), "quintic")
     assert (
         s[0] == pytest.approx(0.5) and ds[0] == pytest.approx(1.875) and dds[0] == pytest.approx(0)
     )
+
+
+def test_quintic_is_the_default_time_law():
+    u = np.linspace(-0.1, 1.1, 25)
+    np.testing.assert_array_equal(np.stack(time_law(u)), np.stack(time_law(u, "quintic")))
+    assert WaypointTrajectory(start=(0.135, 0.30), waypoints=((0.10, 0.27),)).profile == "quintic"
 
 
 def test_square_timing_and_corners():

@@ -41,20 +41,30 @@ import numpy as np  # noqa: E402
 
 from model import Robot3RRR  # noqa: E402
 from model.simulation import computed_torque_law  # noqa: E402
-from reports.scenarios import load_config, make_simulator, scenario_simulator  # noqa: E402
-from reports.stages import atomic_write_json, read_tuned  # noqa: E402
-from reports.stages.figures import COLORS, save_png  # noqa: E402
-from reports.stages.provenance import paper_gains  # noqa: E402
-from reports.stages.tables import col as _col  # noqa: E402
+from reports.artifacts import paper_gains, tune_path  # noqa: E402
+from reports.controllers import controller, controller_names  # noqa: E402
+from reports.files import write_json_atomic  # noqa: E402
+from reports.paper_tables import PAPER_PAIR  # noqa: E402
+from reports.paper_tables import col as _col  # noqa: E402
+from reports.records import TuneRecord  # noqa: E402
+from reports.scenarios import make_simulator, scenario_simulator  # noqa: E402
+from reports.stages.figures import save_png  # noqa: E402
+from reports.units import M_TO_MM  # noqa: E402
 
-KINDS = ("t1", "it2")
-LABEL = {"t1": "T1", "it2": "IT2", "ct": "Computed torque"}
+CT_LABEL = "Computed torque"
 CT_BANDWIDTH = 2 * np.pi * 20.0  # rad/s
 CT_GAINS = (CT_BANDWIDTH**2, 2 * CT_BANDWIDTH)  # k_p (1/s^2), k_d (1/s): critically damped
-COLOR = {"ct": "0.35"}
+CT_COLOR = "0.35"
 PAYLOADS = (0.0, 0.25, 0.5, 1.0)  # kg at the end-effector
 HEAVY_LINKS = 1.3  # link-mass factor of the "heavier links" robot
-M_TO_MM = 1e3
+
+
+def _label(kind: str) -> str:
+    return CT_LABEL if kind == "ct" else controller(kind).label
+
+
+def _color(kind: str) -> str:
+    return CT_COLOR if kind == "ct" else controller(kind).color
 
 
 @dataclass(frozen=True)
@@ -69,24 +79,25 @@ class GainSet:
     def label(self) -> str:
         """Row label for tables and legends."""
         what = {
-            "paper_cost": "SSO, paper's cost",
-            "ripple_cost": "SSO, ripple-limited cost",
+            "paper_cost": "tuned, paper's cost",
+            "ripple_cost": "tuned, ripple-limited cost",
             "paper_gains": "paper's Tables 3-4 gains",
             "baseline": "nominal model, 20 Hz",
         }[self.source]
-        return f"{LABEL[self.kind]}, {what}"
+        return f"{_label(self.kind)}, {what}"
 
 
 def gain_sets(build: Path) -> list[GainSet]:
-    """Every gain vector studied: both SSO tunings and the paper's gains, for T1 and IT2."""
+    """Every gain vector studied: both tunings of every controller, and the paper's gains."""
     sets = []
-    for kind in KINDS:
+    for kind in controller_names():
         for source, path in (
-            ("paper_cost", build / f"tune_{kind}.json"),
+            ("paper_cost", tune_path(build, kind)),
             ("ripple_cost", build / f"tune_{kind}_ripple.json"),
         ):
-            sets.append(GainSet(kind, source, tuple(read_tuned(path, kind, "beyond")["gains"])))
-        sets.append(GainSet(kind, "paper_gains", tuple(paper_gains(kind))))
+            sets.append(GainSet(kind, source, TuneRecord.read(path, kind).gains))
+        if controller(kind).paper_table:
+            sets.append(GainSet(kind, "paper_gains", tuple(paper_gains(kind))))
     sets.append(GainSet("ct", "baseline", CT_GAINS))
     return sets
 
@@ -105,7 +116,7 @@ def _summary(result) -> dict[str, float | bool]:
         "feasible": True,
         "rmse_cartesian": m["rmse_cartesian"][0],
         "rmse_joint": m["rmse_joint"][0],
-        "ripple": max(m[f"chattering_{i}"][0] for i in (1, 2, 3)),
+        "ripple": m["chattering_max"][0],
         "tau_rms": max(m[f"tau_rms_{i}"][0] for i in (1, 2, 3)),
         "effort": sum(m[f"effort_{i}"][0] for i in (1, 2, 3)),
     }
@@ -134,7 +145,9 @@ def _mm(run: dict) -> float | None:
     return run["rmse_cartesian"] * M_TO_MM if run.get("feasible") else None
 
 
-def costs_table(sets: list[GainSet], runs: dict, ripple_limit: float) -> dict[str, Any]:
+def costs_table(
+    sets: list[GainSet], runs: dict, ripple_limit: float, period_ms: float
+) -> dict[str, Any]:
     """The six gain sets on the nominal robot, Cases I and II."""
     rows = []
     for s in sets:
@@ -169,7 +182,8 @@ def costs_table(sets: list[GainSet], runs: dict, ripple_limit: float) -> dict[st
         "columns": columns,
         "rows": rows,
         "notes": [
-            "Torque ripple: RMS change of a joint's torque from one 0.5 ms control period to "
+            f"Torque ripple: RMS change of a joint's torque from one {period_ms:g} ms control "
+            "period to "
             "the next (the chattering measure), worst of the three joints.",
             "Both SSO tunings use the paper's Table 2 budget and the same seed; only the cost "
             "differs.",
@@ -211,22 +225,24 @@ def robustness_table(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RR
     }
 
 
-def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> list[str]:
-    """The two questions answered in sentences, from the numbers."""
-    out = []
+def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> dict[str, str]:
+    """The two questions answered in sentences, from the numbers, keyed by what they answer."""
+    out: dict[str, str] = {}
+    first, second = PAPER_PAIR
     baseline = [s for s in sets if s.kind == "ct"]
     for source, what in (
         ("paper_cost", "the paper's cost"),
         ("ripple_cost", "the ripple-limited cost"),
     ):
         for case in ("I", "II"):
-            t1 = runs[("nominal", case, "t1", source)]
-            it2 = runs[("nominal", case, "it2", source)]
+            key = f"{source}_case{case}"
+            t1 = runs[("nominal", case, first, source)]
+            it2 = runs[("nominal", case, second, source)]
             if not (t1.get("feasible") and it2.get("feasible")):
-                out.append(f"Tuned with {what}, Case {case}: a rollout is infeasible.")
+                out[key] = f"Tuned with {what}, Case {case}: a rollout is infeasible."
                 continue
             better = "IT2" if it2["rmse_cartesian"] < t1["rmse_cartesian"] else "T1"
-            out.append(
+            out[key] = (
                 f"Tuned with {what}, Case {case}: {better} has the lower Cartesian RMSE "
                 f"(T1 {t1['rmse_cartesian'] * M_TO_MM:.4g} mm, IT2 "
                 f"{it2['rmse_cartesian'] * M_TO_MM:.4g} mm; worst-joint torque ripple T1 "
@@ -238,7 +254,7 @@ def findings(sets: list[GainSet], runs: dict, ripple_limit: float) -> list[str]:
             runs[("nominal", "II", s.kind, s.source)],
         )
         if one.get("feasible") and two.get("feasible"):
-            out.append(
+            out["computed_torque"] = (
                 f"The model-based baseline ({s.label}) reaches "
                 f"{one['rmse_cartesian'] * M_TO_MM:.3g} mm in Case I and "
                 f"{two['rmse_cartesian'] * M_TO_MM:.3g} mm in Case II, with a torque ripple of "
@@ -256,7 +272,7 @@ def draw_payload(sets: list[GainSet], runs: dict, robots: dict[str, Robot3RRR]) 
     for s in sets:
         values = [_mm(runs[(n, "II", s.kind, s.source)]) for n in payload_names]
         values = [np.nan if v is None else v for v in values]
-        color = COLORS.get(s.kind, COLOR.get(s.kind))
+        color = _color(s.kind)
         ax.plot(masses, values, styles.get(s.source, "-."), marker="o", color=color, label=s.label)
     ax.set_xlabel("end-effector payload m_e [kg]")
     ax.set_ylabel("Case II Cartesian RMSE [mm]")
@@ -272,11 +288,11 @@ def draw_ripple_torques(series: dict) -> plt.Figure:
     for ax, source, title in zip(
         axes, ("paper_cost", "ripple_cost"), ("paper's cost", "ripple-limited cost"), strict=True
     ):
-        for kind in KINDS:
+        for kind in controller_names():
             result = series[(kind, source)]
             window = (result.t >= 1.0) & (result.t < 1.02)
-            ax.step(result.t[window], result.tau[window, 0], where="post", color=COLORS[kind],
-                    label=LABEL[kind])  # fmt: skip
+            ax.step(result.t[window], result.tau[window, 0], where="post", color=_color(kind),
+                    label=_label(kind))  # fmt: skip
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
         ax.set_title(f"tuned with the {title}")
         ax.set_xlabel("time t [s]")
@@ -289,13 +305,14 @@ def draw_ripple_torques(series: dict) -> plt.Figure:
 def seed_runs(build: Path, seeds: list[int], scenarios) -> list[dict[str, Any]]:
     """The main tuning and one per extra seed, each tuned pair simulated on Cases I and II."""
     tunes: dict[str, list[dict[str, Any]]] = {}
-    for kind in KINDS:
-        paths = [build / f"tune_{kind}.json"]
+    kinds = controller_names()
+    for kind in kinds:
+        paths = [tune_path(build, kind)]
         paths += [build / "seeds" / f"tune_{kind}_seed{seed}.json" for seed in seeds]
-        tunes[kind] = [read_tuned(path, kind, "beyond") for path in paths]
-    rows = [{"seed": t["seed"]} for t in tunes["t1"]]
-    for kind in KINDS:
-        gains = np.array([t["gains"] for t in tunes[kind]])
+        tunes[kind] = [TuneRecord.read(path, kind) for path in paths]
+    rows = [{"seed": t.seed} for t in tunes[kinds[0]]]
+    for kind in kinds:
+        gains = np.array([t.gains for t in tunes[kind]])
         for case in ("I", "II"):
             results = make_simulator(kind, scenarios[case]).simulate_batch(gains)
             for row, tuned, result in zip(rows, tunes[kind], results, strict=True):
@@ -303,24 +320,24 @@ def seed_runs(build: Path, seeds: list[int], scenarios) -> list[dict[str, Any]]:
                 row[f"{kind}_rmse_{case}"] = _mm(summary)
                 if case == "I":
                     row[f"{kind}_ripple"] = summary.get("ripple")
-                    row[f"{kind}_history"] = tuned["best_cost_history"]
-                    row[f"{kind}_cost"] = tuned["cost"]
+                    row[f"{kind}_history"] = list(tuned.best_cost_history)
+                    row[f"{kind}_cost"] = tuned.cost
     return rows
 
 
 def seeds_table(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """One row per SSO seed: the tuned T1 and IT2 on Cases I and II."""
-    columns = [_col("seed", "SSO seed", None)]
-    for kind in KINDS:
+    """One row per seed: every tuned controller on Cases I and II."""
+    columns = [_col("seed", "Seed", None)]
+    for kind in controller_names():
         columns += [
-            _col(f"{kind}_rmse_I", f"{LABEL[kind]} Case I RMSE", "mm"),
-            _col(f"{kind}_rmse_II", f"{LABEL[kind]} Case II RMSE", "mm"),
-            _col(f"{kind}_ripple", f"{LABEL[kind]} torque ripple", "N m"),
+            _col(f"{kind}_rmse_I", f"{_label(kind)} Case I RMSE", "mm"),
+            _col(f"{kind}_rmse_II", f"{_label(kind)} Case II RMSE", "mm"),
+            _col(f"{kind}_ripple", f"{_label(kind)} torque ripple", "N m"),
         ]
     columns.append(_col("lower_I", "Lower Case I RMSE", None))
     shown = []
     for row in rows:
-        t1, it2 = row["t1_rmse_I"], row["it2_rmse_I"]
+        t1, it2 = row[f"{PAPER_PAIR[0]}_rmse_I"], row[f"{PAPER_PAIR[1]}_rmse_I"]
         lower = None if t1 is None or it2 is None else ("T1" if t1 < it2 else "IT2")
         shown.append({c["key"]: row.get(c["key"]) for c in columns} | {"lower_I": lower})
     return {
@@ -338,7 +355,7 @@ def seeds_table(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def seed_finding(rows: list[dict[str, Any]]) -> str:
     """One sentence: in how many seeds T1 beats IT2, with the medians."""
-    pairs = [(r["t1_rmse_I"], r["it2_rmse_I"]) for r in rows]
+    pairs = [(r[f"{PAPER_PAIR[0]}_rmse_I"], r[f"{PAPER_PAIR[1]}_rmse_I"]) for r in rows]
     pairs = [(a, b) for a, b in pairs if a is not None and b is not None]
     wins = sum(a < b for a, b in pairs)
     t1, it2 = (float(np.median([p[i] for p in pairs])) for i in (0, 1))
@@ -352,11 +369,11 @@ def draw_seed_convergence(rows: list[dict[str, Any]]) -> plt.Figure:
     """Best cost per SSO iteration, every seed, both controllers."""
     fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
     for row in rows:
-        for kind in KINDS:
+        for kind in controller_names():
             history = np.array([np.nan if c is None else c for c in row[f"{kind}_history"]])
-            ax.plot(history * M_TO_MM, color=COLORS[kind], alpha=0.8, linewidth=1.0,
-                    label=LABEL[kind] if row is rows[0] else None)  # fmt: skip
-    ax.set_xlabel("SSO iteration")
+            ax.plot(history * M_TO_MM, color=_color(kind), alpha=0.8, linewidth=1.0,
+                    label=_label(kind) if row is rows[0] else None)  # fmt: skip
+    ax.set_xlabel("iteration")
     ax.set_ylabel("best Case I Cartesian RMSE [mm]")
     ax.set_yscale("log")
     ax.grid(True, which="both", alpha=0.3)
@@ -376,8 +393,10 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
     """
     start = time.perf_counter()
     build = Path(build)
-    scenarios, tuning = load_config()
     sets = gain_sets(build)
+    made = TuneRecord.read(tune_path(build, controller_names()[0])).made
+    scenarios, tuning = made.scenarios()
+    period_ms = made.loop["control_period"] * 1e3
     nominal = Robot3RRR()
     robots = {"nominal": nominal}
     for m in PAYLOADS[1:]:
@@ -402,7 +421,8 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
         {
             "id": "beyond_ripple_torque",
             "file": "beyond_ripple_torque.png",
-            "caption": "Joint-1 torque over 20 ms of Case I (held over each 0.5 ms period): "
+            "caption": f"Joint-1 torque over 20 ms of Case I (held over each {period_ms:g} ms "
+            "period): "
             "tuned with the paper's position-only cost (left) and with the ripple-limited "
             "cost (right).",
         },
@@ -412,14 +432,14 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
         draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png"
     )
     tables = {
-        "beyond_costs": costs_table(sets, runs, tuning.ripple_limit),
+        "beyond_costs": costs_table(sets, runs, tuning.ripple_limit, period_ms),
         "beyond_robustness": robustness_table(sets, runs, robots),
     }
     sentences = findings(sets, runs, tuning.ripple_limit)
     if seeds:
         rows = seed_runs(build, list(seeds), scenarios)
         tables["beyond_seeds"] = seeds_table(rows)
-        sentences.append(seed_finding(rows))
+        sentences["seeds"] = seed_finding(rows)
         save_png(draw_seed_convergence(rows), build / "figures" / "beyond_seeds.png")
         figures.append(
             {
@@ -442,7 +462,7 @@ def build_beyond(build: str | Path, seeds: list[int] | None = None) -> Path:
         "wall_time_s": time.perf_counter() - start,
     }
     path = build / "beyond.json"
-    atomic_write_json(path, result)
+    write_json_atomic(path, result)
     return path
 
 
@@ -456,7 +476,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
     parser.add_argument(
-        "--seeds", type=int, nargs="*", default=[], help="extra SSO seeds tuned in BUILD/seeds/"
+        "--seeds", type=int, nargs="*", default=[], help="extra seeds tuned in BUILD/seeds/"
     )
     parser.set_defaults(func=run)
     return parser

@@ -2,7 +2,7 @@
 
 Writes into ``DIR/export/``:
 
-* ``t1_joint{1,2,3}.c/.h`` and ``it2_joint{1,2,3}.c/.h``: each joint's tuned PD-like
+* ``{c}_joint{1,2,3}.c/.h`` for every fuzzy controller ``c`` of the registry: each joint's tuned PD-like
   fuzzy controller with its gains baked in (see :mod:`fuzzy.export` for the signatures).
   Table 1 is written for ``e = measured - desired``: call them with
   ``e = theta_measured - theta_desired`` (rad) and ``de`` its rate (rad/s); they return
@@ -25,14 +25,12 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import casadi as ca
-
+from fuzzy.export import standalone_c
 from model import Robot3RRR
-from model.codegen import generate_source
-from reports.scenarios import make_controller
-from reports.stages import atomic_write_bytes, atomic_write_json, read_tuned
-
-KINDS = ("t1", "it2")
+from reports.artifacts import tune_path
+from reports.controllers import CONTROLLERS, joint_gains
+from reports.files import atomic_write_bytes, write_json_atomic
+from reports.records import TuneRecord
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -46,46 +44,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
     parser.set_defaults(func=run)
     return parser
-
-
-def _standalone_c(function: ca.Function, name: str, signature_doc: str) -> tuple[str, str]:
-    """CasADi's generated C for ``function`` plus a plain wrapper ``int name(...)``."""
-    body = generate_source(function, with_export=False)
-    args = []
-    for i in range(function.n_in()):
-        size = function.numel_in(i)
-        label = function.name_in(i)
-        args.append(f"double {label}" if size == 1 else f"const double {label}[{size}]")
-    for i in range(function.n_out()):
-        args.append(f"double {function.name_out(i)}[{function.numel_out(i)}]")
-    prototype = f"int {name}({', '.join(args)})"
-    lines = [
-        f"{prototype} {{",
-        f"  const casadi_real* arg[{max(function.sz_arg(), 1)}];",
-        f"  casadi_real* res[{max(function.sz_res(), 1)}];",
-        f"  casadi_int iw[{max(function.sz_iw(), 1)}];",
-        f"  casadi_real w[{max(function.sz_w(), 1)}];",
-    ]
-    for i in range(function.n_in()):
-        label = function.name_in(i)
-        lines.append(f"  arg[{i}] = {'&' if function.numel_in(i) == 1 else ''}{label};")
-    for i in range(function.n_out()):
-        lines.append(f"  res[{i}] = {function.name_out(i)};")
-    lines += [f"  return {name}_casadi(arg, res, iw, w, 0);", "}"]
-    doc = f"/* {name}: {signature_doc}\n * C99, no allocation, reentrant; link with -lm. */\n"
-    guard = f"{name.upper()}_H"
-    header = f"{doc}#ifndef {guard}\n#define {guard}\n\n{prototype};\n\n#endif /* {guard} */\n"
-    source = f'{doc}#include "{name}.h"\n\n{body}\n' + "\n".join(lines) + "\n"
-    return source, header
-
-
-def _renamed(function: ca.Function, name: str) -> ca.Function:
-    inputs = [
-        ca.SX.sym(function.name_in(i), function.sparsity_in(i)) for i in range(function.n_in())
-    ]
-    outputs = function(*inputs)
-    outputs = list(outputs) if isinstance(outputs, tuple | list) else [outputs]
-    return ca.Function(name, inputs, outputs, function.name_in(), function.name_out())
 
 
 MAIN_C = r"""/* One control period of the 3-RRR loop with the exported tuned IT2 controllers.
@@ -131,13 +89,15 @@ def export(build: Path) -> Path:
     """Write every exported file into ``build/export`` and return that folder."""
     out = build / "export"
     manifest: dict[str, object] = {"controllers": {}, "robot": {}}
-    for kind in KINDS:
-        gains = read_tuned(build / f"tune_{kind}.json", kind, "export")["gains"]
-        controller = make_controller(kind)
+    for kind, spec in CONTROLLERS.items():
+        if spec.fuzzy is None:
+            continue  # the linear PD needs no export: tau = K_o sat(K_p e + K_d de)
+        k_p, k_d, k_o = joint_gains(TuneRecord.read(tune_path(build, kind), kind).gains)
+        controller = spec.fuzzy()
         with tempfile.TemporaryDirectory() as tmp:
             for joint in range(3):
                 name = f"{kind}_joint{joint + 1}"
-                baked = (gains[joint], gains[3 + joint], gains[6 + joint])
+                baked = (k_p[joint], k_d[joint], k_o[joint])
                 c_path, h_path = controller.export_c(tmp, name, gains=baked)
                 atomic_write_bytes(out / c_path.name, c_path.read_bytes())
                 atomic_write_bytes(out / h_path.name, h_path.read_bytes())
@@ -156,7 +116,7 @@ def export(build: Path) -> Path:
         ),
     }
     for name, (function, doc) in functions.items():
-        source, header = _standalone_c(_renamed(function, f"{name}_casadi"), name, doc)
+        source, header = standalone_c(function, name, doc)
         atomic_write_bytes(out / f"{name}.c", source.encode())
         atomic_write_bytes(out / f"{name}.h", header.encode())
         manifest["robot"][name] = {
@@ -166,7 +126,7 @@ def export(build: Path) -> Path:
     manifest["robot_parameters"] = repr(robot.params)
     atomic_write_bytes(out / "main.c", MAIN_C.encode())
     atomic_write_bytes(out / "Makefile", MAKEFILE.encode())
-    atomic_write_json(out / "manifest.json", manifest)
+    write_json_atomic(out / "manifest.json", manifest)
     return out
 
 

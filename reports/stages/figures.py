@@ -26,22 +26,14 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from reports.stages import atomic_write_bytes  # noqa: E402
-from reports.stages.provenance import (  # noqa: E402
-    CASES,
-    CONTROLLERS,
-    LABELS,
-    BuildInputs,
-    load_build,
-    load_paper_data,
-    write_json_atomic,
-)
+from reports.artifacts import CASES, BuildInputs, load_build, load_paper_data  # noqa: E402
+from reports.controllers import controller  # noqa: E402
+from reports.files import atomic_write_bytes, write_json_atomic  # noqa: E402
+from reports.paper_tables import PAPER_PAIR  # noqa: E402
+from reports.units import M_TO_MM, RAD_TO_DEG  # noqa: E402
 
 DPI = 110
-COLORS: dict[str, str] = {"t1": "#1f77b4", "it2": "#d62728"}
 DESIRED_STYLE: dict[str, Any] = {"color": "black", "linestyle": "--", "linewidth": 1.0}
-M_TO_MM = 1e3
-RAD_TO_DEG = 180.0 / np.pi
 PAPER_FIGURES: dict[str, dict[str, str]] = {
     "I": {"xy": "12", "xt": "13", "cart_err": "14", "joint_err": "15", "torque": "16"},
     "II": {"xy": "17", "xt": "18", "cart_err": "19", "joint_err": "20", "torque": "21"},
@@ -74,8 +66,12 @@ class FigureSpec:
 
 
 # --------------------------------------------------------------------------- helpers
-def _label(controller: str) -> str:
-    return LABELS[controller]
+def _label(name: str) -> str:
+    return controller(name).label
+
+
+def _color(name: str) -> str:
+    return controller(name).color
 
 
 def _time(inputs: BuildInputs, controller: str, case: str) -> np.ndarray:
@@ -102,13 +98,13 @@ def save_png(fig: Figure, path: Path) -> Path:
 def draw_xy(inputs: BuildInputs, case: str) -> Figure:
     """Draw the x-y path of both controllers against the desired square, mm."""
     fig, ax = plt.subplots(figsize=(6.0, 5.2), layout="constrained")
-    ref = inputs.sim(CONTROLLERS[0], case).arrays["p_desired"] * M_TO_MM
+    ref = inputs.sim(inputs.controllers[0], case).arrays["p_desired"] * M_TO_MM
     ax.plot(ref[:, 0], ref[:, 1], label="desired", **DESIRED_STYLE)
-    for c in CONTROLLERS:
+    for c in inputs.controllers:
         p = inputs.sim(c, case).arrays["p"] * M_TO_MM
-        width = 2.4 if c == CONTROLLERS[0] else 1.0  # the first drawn stays visible below
-        ax.plot(p[:, 0], p[:, 1], color=COLORS[c], linewidth=width, label=_label(c))
-        ax.plot(p[0, 0], p[0, 1], "o", color=COLORS[c], markersize=4)
+        width = 2.4 if c == inputs.controllers[0] else 1.0  # the first drawn stays visible below
+        ax.plot(p[:, 0], p[:, 1], color=_color(c), linewidth=width, label=_label(c))
+        ax.plot(p[0, 0], p[0, 1], "o", color=_color(c), markersize=4)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -122,12 +118,12 @@ def draw_xt(inputs: BuildInputs, case: str) -> Figure:
     """Draw x(t) and y(t) of both controllers with the desired ones, mm over s."""
     fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, layout="constrained")
     for j, (ax, name) in enumerate(zip(axes, ("x", "y"), strict=True)):
-        t = _time(inputs, CONTROLLERS[0], case)
-        ref = inputs.sim(CONTROLLERS[0], case).arrays["p_desired"][:, j] * M_TO_MM
+        t = _time(inputs, inputs.controllers[0], case)
+        ref = inputs.sim(inputs.controllers[0], case).arrays["p_desired"][:, j] * M_TO_MM
         ax.plot(t, ref, label="desired", **DESIRED_STYLE)
-        for c in CONTROLLERS:
+        for c in inputs.controllers:
             ax.plot(_time(inputs, c, case), inputs.sim(c, case).arrays["p"][:, j] * M_TO_MM,
-                    color=COLORS[c], linewidth=1.0, label=_label(c))
+                    color=_color(c), linewidth=1.0, label=_label(c))
         ax.set_ylabel(f"{name} (mm)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
@@ -163,9 +159,9 @@ def _error_rows(inputs: BuildInputs, case: str, names: Sequence[str],
     fig, axes = plt.subplots(len(names), 1, figsize=(8.0, height), sharex=True,
                              layout="constrained")
     for j, (ax, name) in enumerate(zip(axes, names, strict=True)):
-        for c in CONTROLLERS:
+        for c in inputs.controllers:
             ax.plot(_time(inputs, c, case), error(inputs.sim(c, case).arrays, j),
-                    color=COLORS[c], linewidth=1.0, label=_label(c))
+                    color=_color(c), linewidth=1.0, label=_label(c))
         ax.axhline(0.0, **DESIRED_STYLE)
         ax.set_ylabel(ylabel.format(name))
         ax.grid(True, alpha=0.3)
@@ -179,13 +175,13 @@ def draw_torques(inputs: BuildInputs, case: str) -> Figure:
     """Draw the controller torques (and the disturbance, if any), N m over s."""
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True, layout="constrained")
     for j, ax in enumerate(axes):
-        for c in CONTROLLERS:
+        for c in inputs.controllers:
             a = inputs.sim(c, case).arrays
-            ax.plot(_time(inputs, c, case), a["tau"][:, j], color=COLORS[c], linewidth=0.8,
+            ax.plot(_time(inputs, c, case), a["tau"][:, j], color=_color(c), linewidth=0.8,
                     label=_label(c))
-        dist = inputs.sim(CONTROLLERS[0], case).arrays.get("disturbance")
+        dist = inputs.sim(inputs.controllers[0], case).arrays.get("disturbance")
         if dist is not None and np.any(dist[:, j] != 0.0):
-            ax.plot(_time(inputs, CONTROLLERS[0], case), dist[:, j], color="0.5",
+            ax.plot(_time(inputs, inputs.controllers[0], case), dist[:, j], color="0.5",
                     linestyle=":", linewidth=1.0, label="disturbance")
         ax.set_ylabel(f"tau_{j + 1} (N m)")
         ax.grid(True, alpha=0.3)
@@ -204,16 +200,17 @@ def draw_torque_zoom(inputs: BuildInputs, case: str) -> Figure:
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 6.0), sharex=True, layout="constrained")
     lo, hi = ZOOM_WINDOW_S
     for j, ax in enumerate(axes):
-        for c in CONTROLLERS:
+        for c in inputs.controllers:
             t = _time(inputs, c, case)
             sel = (t >= lo) & (t <= hi)
-            ax.plot(t[sel], inputs.sim(c, case).arrays["tau"][sel, j], color=COLORS[c],
+            ax.plot(t[sel], inputs.sim(c, case).arrays["tau"][sel, j], color=_color(c),
                     linewidth=0.9, drawstyle="steps-post", label=_label(c))
         ax.set_ylabel(f"tau_{j + 1} (N m)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     _legend(fig, axes[0])
-    fig.suptitle(f"Case {case}: torques, zoom on {hi - lo:.2f} s (one step per 0.5 ms)")
+    period_ms = inputs.made().loop["control_period"] * 1e3
+    fig.suptitle(f"Case {case}: torques, zoom on {hi - lo:.2f} s (one step per {period_ms:g} ms)")
     return fig
 
 
@@ -221,7 +218,7 @@ def draw_deviation(inputs: BuildInputs) -> Figure:
     """Draw the disturbed (Case II) minus nominal (Case I) response, mm and deg over s."""
     fig, axes = plt.subplots(5, 1, figsize=(8.0, 10.0), sharex=True, layout="constrained")
     names = ("x (mm)", "y (mm)", "theta1 (deg)", "theta2 (deg)", "theta3 (deg)")
-    for c in CONTROLLERS:
+    for c in inputs.controllers:
         nominal, disturbed = inputs.sim(c, "I").arrays, inputs.sim(c, "II").arrays
         n = min(len(nominal["t"]), len(disturbed["t"]))
         t = np.asarray(disturbed["t"][:n])
@@ -229,7 +226,7 @@ def draw_deviation(inputs: BuildInputs) -> Figure:
         dev_q = np.angle(np.exp(1j * (disturbed["theta_a"][:n] - nominal["theta_a"][:n])))
         series = [dev_p[:, 0], dev_p[:, 1], *(dev_q[:, j] * RAD_TO_DEG for j in range(3))]
         for ax, y in zip(axes, series, strict=True):
-            ax.plot(t, y, color=COLORS[c], linewidth=0.9, label=_label(c))
+            ax.plot(t, y, color=_color(c), linewidth=0.9, label=_label(c))
     for ax, name in zip(axes, names, strict=True):
         ax.axhline(0.0, **DESIRED_STYLE)
         ax.set_ylabel(f"d{name}", fontsize=9)
@@ -240,50 +237,47 @@ def draw_deviation(inputs: BuildInputs) -> Figure:
     return fig
 
 
-# --------------------------------------------------------------------------- SSO
+# --------------------------------------------------------------------------- tuning
 def draw_convergence(inputs: BuildInputs) -> Figure:
-    """Draw the best cost per SSO iteration (and every evaluated cost), mm, log scale."""
+    """Draw the best cost per optimizer iteration (and every evaluated cost), mm, log scale."""
     fig, ax = plt.subplots(figsize=(7.0, 4.5), layout="constrained")
-    for offset, c in zip((-0.12, 0.12), CONTROLLERS, strict=True):
+    n = len(inputs.controllers)
+    offsets = np.linspace(-0.12, 0.12, n) if n > 1 else [0.0]
+    for offset, c in zip(offsets, inputs.controllers, strict=True):
         tune = inputs.tune[c]
-        scale = M_TO_MM if tune.get("cost_unit", "m") == "m" else 1.0
+        scale = M_TO_MM if tune.cost_unit == "m" else 1.0
         hist = inputs.history.get(c)
         if hist is not None and "costs" in hist:
             costs = np.asarray(hist["costs"], dtype=float) * scale
             it = np.asarray(hist.get("iteration", np.zeros_like(costs)), dtype=float)
             ok = np.isfinite(costs) & (costs > 0)
-            ax.scatter(it[ok] + offset, costs[ok], s=6, color=COLORS[c], alpha=0.3, linewidths=0)
-        best = np.asarray(tune["best_cost_history"], dtype=float) * scale
-        ax.plot(np.arange(len(best)), best, "-o", color=COLORS[c], markersize=3,
+            ax.scatter(it[ok] + offset, costs[ok], s=6, color=_color(c), alpha=0.3, linewidths=0)
+        best = np.asarray(tune.best_cost_history, dtype=float) * scale
+        ax.plot(np.arange(len(best)), best, "-o", color=_color(c), markersize=3,
                 label=f"{_label(c)} best so far")
     ax.set_yscale("log")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("SSO iteration")
-    unit = "mm" if inputs.tune[CONTROLLERS[0]].get("cost_unit", "m") == "m" else "?"
-    name = inputs.tune[CONTROLLERS[0]].get("cost_name", "cost")
+    ax.set_xlabel("optimizer iteration")
+    first = inputs.tune[inputs.controllers[0]]
+    unit = "mm" if first.cost_unit == "m" else first.cost_unit
+    name = first.cost_name
     ax.set_ylabel(f"{name} ({unit})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title("SSO convergence (dots: every evaluated spider)")
+    ax.set_title("Tuning convergence (dots: every evaluated gain vector)")
     return fig
 
 
 # --------------------------------------------------------------------------- fuzzy (Fig. 10)
-def _controllers() -> dict[str, Any]:
-    from reports.stages.tables import default_controllers
-
-    return default_controllers()
-
-
 def draw_membership(inputs: BuildInputs) -> Figure:
     """Draw the membership functions of the T1 and IT2 controllers (upper, lower, FOU)."""
     from fuzzy.plots import plot_membership_functions
 
-    del inputs
-    ctrl = _controllers()
-    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8), layout="constrained")
-    for ax, c in zip(axes, CONTROLLERS, strict=True):
-        plot_membership_functions(ctrl[c], ax=ax)
+    fuzzy = [c for c in inputs.controllers if controller(c).fuzzy is not None]
+    fig, axes = plt.subplots(1, len(fuzzy), figsize=(5.5 * len(fuzzy), 3.8),
+                             layout="constrained", squeeze=False)
+    for ax, c in zip(axes[0], fuzzy, strict=True):
+        plot_membership_functions(controller(c).fuzzy(), ax=ax)
         ax.set_title(f"{_label(c)} sets (same for e, de and u)")
         ax.set_xlabel("normalised universe (-)")
         ax.set_ylabel("membership (-)")
@@ -292,40 +286,51 @@ def draw_membership(inputs: BuildInputs) -> Figure:
 
 def draw_surfaces(inputs: BuildInputs) -> Figure:
     """Draw the control surfaces FLC(e, de) of T1 and IT2 and their difference."""
-    from fuzzy.plots import plot_control_surface, plot_surface_difference
+    from fuzzy.plots import plot_surface_difference
 
-    del inputs
-    ctrl = _controllers()
-    fig = plt.figure(figsize=(15.0, 5.0))
+    names = inputs.controllers
+    n = len(names) + 1
+    fig = plt.figure(figsize=(5.0 * n, 5.0))
     fig.subplots_adjust(left=0.02, right=0.96, bottom=0.1, top=0.9, wspace=0.12)
-    for i, c in enumerate(CONTROLLERS):
-        ax = fig.add_subplot(1, 3, i + 1, projection="3d")
-        plot_control_surface(ctrl[c], ax=ax, n=41)
+    for i, c in enumerate(names):
+        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        x, y = np.meshgrid(np.linspace(-1.0, 1.0, 41), np.linspace(-1.0, 1.0, 41))
+        u = np.asarray(controller(c).surface()(x, y), dtype=float).reshape(x.shape)
+        ax.plot_surface(x, y, u, cmap="viridis", linewidth=0, antialiased=True)
+        ax.set_xlabel("scaled error K_p e (-)")
+        ax.set_ylabel("scaled rate K_d de (-)")
+        ax.set_zlabel("u (-)")
         ax.set_title("")
         ax.view_init(elev=28, azim=-135)
         ax.text2D(0.5, 1.02, f"{_label(c)} control surface u(e, de) (normalised)",
                   transform=ax.transAxes, ha="center", fontsize=11)
-    ax = fig.add_subplot(1, 3, 3)
-    plot_surface_difference(ctrl["t1"], ctrl["it2"], ax=ax, n=41)
+    ax = fig.add_subplot(1, n, n)
+    first, second = PAPER_PAIR
+    plot_surface_difference(controller(first).surface(), controller(second).surface(), ax=ax,
+                            n=41)
     ax.set_title("IT2 minus T1 (normalised)")
     return fig
 
 
 # --------------------------------------------------------------------------- registry
-def figure_specs() -> list[FigureSpec]:
-    """Return every figure of the report, in report order."""
+def figure_specs(inputs: BuildInputs) -> list[FigureSpec]:
+    """Return every figure of the report, in report order, for the build ``inputs``."""
+    scenarios = inputs.made().scenarios()[0]
+    period_ms = inputs.made().loop["control_period"] * 1e3
     specs = [
         FigureSpec("fig10_membership", draw_membership,
                    "Membership functions NB..PB of the T1 controller and of the IT2 "
                    "controller (upper and lower functions, footprint of uncertainty shaded); "
                    "normalised universe [-1, 1], the same sets on e, de and u.", "10"),
         FigureSpec("control_surfaces", draw_surfaces,
-                   "Control surfaces u = FLC(e, de) of the T1 and IT2 controllers on the "
-                   "normalised inputs, and their difference (the paper shows none).", None),
+                   "Control surfaces u(e, de) of every controller on the "
+                   "normalised inputs, and the IT2 minus T1 difference (the paper shows none).",
+                   None),
         FigureSpec("sso_convergence", draw_convergence,
-                   "SSO convergence of both tunings: best tuning cost so far per iteration "
+                   "Convergence of every tuning: best tuning cost so far per iteration "
                    "(the cost named on the axis, log scale); dots are every "
-                   "evaluated spider (T1 left, IT2 right of each iteration). The paper shows no "
+                   "evaluated gain vector (controllers side by side at each iteration). The paper "
+                   "shows no "
                    "convergence curve.", None),
     ]
     titles = {
@@ -340,7 +345,7 @@ def figure_specs() -> list[FigureSpec]:
     draws = {"xy": draw_xy, "xt": draw_xt, "cart_err": draw_cartesian_errors,
              "joint_err": draw_joint_errors, "torque": draw_torques}
     for case in CASES:
-        extra = _disturbance_text(case)
+        extra = _disturbance_text(scenarios[case])
         for key, draw in draws.items():
             specs.append(FigureSpec(
                 f"case{case}_{key}", _bind_case(draw, case),
@@ -348,7 +353,7 @@ def figure_specs() -> list[FigureSpec]:
     specs.append(FigureSpec(
         "caseI_torque_zoom", _bind_case(draw_torque_zoom, "I"),
         f"Case I. Active-joint torques over {ZOOM_WINDOW_S[0]}-{ZOOM_WINDOW_S[1]} s, held over "
-        "each 0.5 ms control period, N m vs s: shows any chattering at the sampling rate "
+        f"each {period_ms:g} ms control period, N m vs s: shows any chattering at the sampling rate "
         "that the full-length plot only shows as a band.", None, "I"))
     specs.append(FigureSpec(
         "deviation", draw_deviation,
@@ -358,11 +363,8 @@ def figure_specs() -> list[FigureSpec]:
     return specs
 
 
-def _disturbance_text(case: str) -> str:
-    """Describe the configured disturbance of ``case`` (empty when there is none)."""
-    from reports.scenarios import load_config
-
-    scenario = load_config()[0][case]
+def _disturbance_text(scenario: Any) -> str:
+    """Describe the disturbance of ``scenario`` (empty when there is none)."""
     if scenario.disturbance_amplitude == 0.0:
         return ""
     amplitude, omega = scenario.disturbance_amplitude, scenario.disturbance_frequency
@@ -397,7 +399,7 @@ def build_figures(build: str | Path) -> dict[str, Any]:
     out = build / "figures"
     paper = load_paper_data()["figures"]
     entries = []
-    for spec in figure_specs():
+    for spec in figure_specs(inputs):
         save_png(spec.draw(inputs), out / f"{spec.id}.png")
         entries.append({
             "id": spec.id,
@@ -409,7 +411,8 @@ def build_figures(build: str | Path) -> dict[str, Any]:
         })
     manifest = {
         "figures": entries,
-        "colors": COLORS,
+        "colors": {c: _color(c) for c in inputs.controllers},
+        "labels": {c: _label(c) for c in inputs.controllers},
         "units": {"cartesian": "mm", "joint": "deg", "torque": "N m", "time": "s"},
         "error_convention": "e = desired - actual",
         "dpi": DPI,

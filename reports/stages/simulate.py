@@ -3,7 +3,8 @@
 Prints the metrics table; with ``--out FILE.npz`` saves the time series (``t, p,
 p_desired, theta_a, theta_a_desired, tau, disturbance``; one row per control period from
 t = 0; ``tau`` is the controllers' torque, without the disturbance) and, beside it,
-``FILE.json`` with the gains, feasibility and every metric with its unit. An infeasible
+``FILE.json`` (a :class:`reports.records.SimRecord`: the gains, feasibility, every metric
+with its unit, the loop settings and the scenario configuration). An infeasible
 run prints why and exits with status 3 (``--allow-infeasible`` writes the files and exits 0,
 so the report can show the failure).
 """
@@ -18,8 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from reports.scenarios import GAIN_NAMES, load_config, make_simulator, validate_gains
-from reports.stages import atomic_write_bytes, atomic_write_json, read_tuned
+from reports.controllers import GAIN_NAMES, controller_names, validate_gains
+from reports.files import atomic_write_bytes
+from reports.records import SimRecord, TuneRecord, made_with
+from reports.scenarios import make_simulator
 
 EXIT_INFEASIBLE = 3
 
@@ -41,17 +44,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``simulate``."""
     parser = subparsers.add_parser(
         "simulate",
-        help="simulate a fuzzy controller on Case I or II",
+        help="simulate a controller on Case I or II",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--controller", choices=("t1", "it2"), required=True)
+    parser.add_argument("--controller", choices=controller_names(), required=True)
     parser.add_argument("--case", choices=("I", "II"), required=True)
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument(
         "--gains", type=_gain_list, help=f"nine gains, comma-separated: {','.join(GAIN_NAMES)}"
     )
     source.add_argument("--gains-from", type=Path, help="a tune_*.json written by it2rrr tune")
+    parser.add_argument(
+        "--gains-label", default="command line", help="where --gains came from (recorded)"
+    )
     parser.add_argument("--duration", type=float, help="simulated time, s (default: whole case)")
     parser.add_argument(
         "--config", type=Path, help="scenario file (default: reports/scenarios.toml)"
@@ -74,12 +80,12 @@ def format_metrics(metrics: dict[str, tuple[float, str]]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, print the metrics, save the outputs; return the exit status."""
-    gains = (
-        args.gains
-        if args.gains is not None
-        else read_tuned(args.gains_from, args.controller, "simulate")["gains"]
-    )
-    scenarios, _ = load_config(args.config)
+    if args.gains is not None:
+        gains, source = args.gains, args.gains_label
+    else:
+        gains, source = TuneRecord.read(args.gains_from, args.controller).gains, args.gains_from
+    made = made_with(args.config)
+    scenarios, _ = made.scenarios()
     start = time.perf_counter()
     simulator = make_simulator(args.controller, scenarios[args.case], duration=args.duration)
     result = simulator.simulate(np.asarray(gains))
@@ -98,19 +104,18 @@ def run(args: argparse.Namespace) -> int:
         buffer = io.BytesIO()
         np.savez(buffer, **result.arrays())
         atomic_write_bytes(args.out, buffer.getvalue())
-        atomic_write_json(
-            args.out.with_suffix(".json"),
-            {
-                "controller": args.controller,
-                "case": args.case,
-                "gains": [float(g) for g in gains],
-                "gain_names": list(GAIN_NAMES),
-                "feasible": result.feasible,
-                "reason": result.reason,
-                "wall_time_s": wall,
-                "metrics": {k: {"value": v, "unit": u} for k, (v, u) in result.metrics.items()},
-            },
-        )
+        SimRecord(
+            controller=args.controller,
+            case=args.case,
+            gains=tuple(float(g) for g in gains),
+            gain_names=GAIN_NAMES,
+            gains_source=str(source),
+            feasible=result.feasible,
+            reason=result.reason,
+            wall_time_s=wall,
+            metrics={k: {"value": v, "unit": u} for k, (v, u) in result.metrics.items()},
+            made=made,
+        ).write(args.out.with_suffix(".json"))
     if not result.feasible and not args.allow_infeasible:
         return EXIT_INFEASIBLE
     return 0

@@ -1,11 +1,13 @@
-"""``it2rrr tune``: tune the 9 gains of a fuzzy controller with SSO on Case I.
+"""``it2rrr tune``: tune the 9 gains of a controller on Case I.
 
-The paper's Table 2 settings (30 spiders, 30 iterations, gains in [0.01, 50]) and the
-seed come from ``reports/scenarios.toml``; ``--quick`` uses the small budget there. Each
-SSO iteration evaluates its spiders as one batch of compiled rollouts on two threads and
-is checkpointed, so an interrupted run resumes where it stopped. Writes ``OUT`` (JSON:
-gains, cost, convergence, evaluation count, wall time, settings) and ``OUT`` with the
-suffix ``_history.npz`` (every evaluated position and its cost).
+The optimizer (``--optimizer``, default ``[tuning] optimizer`` of ``reports/scenarios.toml``)
+is stopped at exactly ``[tuning] budget`` cost evaluations, the same for every optimizer.
+``--paper-budget`` instead runs SSO as the paper's Table 2 does: 30 spiders for 30
+iterations, whatever they cost (about 1,000 evaluations). ``--quick`` uses the small budget
+of the scenario file. Each batch of evaluations is one batch of compiled rollouts on two
+threads, and is logged, so an interrupted run resumes where it stopped. Writes ``OUT`` (a
+:class:`reports.records.TuneRecord`) and ``OUT`` with the suffix ``_history.npz`` (every
+evaluated position and its cost).
 """
 
 from __future__ import annotations
@@ -17,28 +19,49 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-import sso
-from reports.scenarios import COSTS, GAIN_NAMES, cost, load_config, make_simulator
-from reports.stages import atomic_write_bytes, atomic_write_json
+from reports.artifacts import history_path
+from reports.controllers import GAIN_NAMES, controller_names
+from reports.files import atomic_write_bytes, to_jsonable
+from reports.optimizers import OPTIMIZERS, minimize
+from reports.records import TuneRecord, made_with
+from reports.scenarios import COSTS, cost, make_simulator
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``tune``."""
     parser = subparsers.add_parser(
         "tune",
-        help="tune a fuzzy controller's 9 gains with SSO",
+        help="tune a controller's 9 gains (SSO, DE, CMA-ES or random search)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--controller", choices=("t1", "it2"), required=True)
+    parser.add_argument("--controller", choices=controller_names(), required=True)
+    parser.add_argument("--optimizer", choices=tuple(OPTIMIZERS), help="default: configured")
     parser.add_argument("--out", type=Path, required=True, help="output JSON file")
-    parser.add_argument("--quick", action="store_true", help="small SSO budget (smoke runs)")
+    parser.add_argument("--quick", action="store_true", help="small budget (smoke runs)")
+    parser.add_argument(
+        "--paper-budget",
+        action="store_true",
+        help="SSO for the paper's Table 2 iterations instead of an evaluation budget",
+    )
+    parser.add_argument("--budget", type=_count, help="override the evaluation budget")
     parser.add_argument("--seed", type=int, help="override the configured seed")
-    parser.add_argument("--n-spiders", type=int, help="override the population size")
-    parser.add_argument("--n-iterations", type=int, help="override the iteration count")
+    parser.add_argument("--n-spiders", type=_count, help="override SSO's population size")
+    parser.add_argument("--n-iterations", type=_count, help="override SSO's iterations")
     parser.add_argument("--cost", choices=sorted(COSTS), help="override the tuning cost")
     parser.add_argument(
         "--config", type=Path, help="scenario file (default: reports/scenarios.toml)"
@@ -49,28 +72,43 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
+def _settings(args: argparse.Namespace, tuning: Any) -> tuple[str, dict[str, Any], int]:
+    """Return the optimizer, its settings and the budget the arguments ask for."""
+    name = args.optimizer or tuning.optimizer
+    settings = tuning.optimizer_settings(name, quick=args.quick)
+    budget = tuning.quick_budget if args.quick else tuning.budget
+    if args.paper_budget:
+        if name != "sso":
+            raise ValueError("--paper-budget is the paper's SSO run: use it with --optimizer sso")
+        # The iterations decide; the budget is a cap that 30 spiders never reach (N moves
+        # plus at most N broods per iteration).
+        budget = settings["n_spiders"] * (1 + 2 * settings["n_iterations"])
+    elif name == "sso":
+        settings["n_iterations"] = None  # iterate until the budget is spent
+    for key, value in (("n_spiders", args.n_spiders), ("n_iterations", args.n_iterations)):
+        if value is not None:
+            if name != "sso":
+                raise ValueError(f"--{key.replace('_', '-')} is a setting of SSO, not {name}")
+            settings[key] = value
+    if args.budget is not None:
+        budget = args.budget
+    return name, settings, budget
+
+
 def run(args: argparse.Namespace) -> int:
     """Tune, write the results; return the exit status."""
-    scenarios, tuning = load_config(args.config)
-    n_spiders = args.n_spiders or (tuning.quick_n_spiders if args.quick else tuning.n_spiders)
-    n_iterations = args.n_iterations or (
-        tuning.quick_n_iterations if args.quick else tuning.n_iterations
-    )
+    made = made_with(args.config)
+    scenarios, tuning = made.scenarios()
+    optimizer, settings, budget = _settings(args, tuning)
     seed = tuning.seed if args.seed is None else args.seed
     cost_name = args.cost or tuning.cost
-    settings = {
-        "controller": args.controller,
-        "case": args.case,
-        "n_spiders": n_spiders,
-        "n_iterations": n_iterations,
-        "bounds": [tuning.lower_bound, tuning.upper_bound],
-        "pf": 0.7,
-        "seed": seed,
-        "cost": cost_name,
-        "ripple_limit": tuning.ripple_limit,
-    }
+    signature = {
+        "controller": args.controller, "case": args.case, "optimizer": optimizer,
+        "settings": settings, "budget": budget, "bounds": tuning.bounds, "seed": seed,
+        "cost": cost_name, "ripple_limit": tuning.ripple_limit, "config": made.config,
+    }  # fmt: skip
     start = time.perf_counter()
-    # "select" min/max: bit-identical rollouts, 1.6x faster over the ~1,000 of a tuning run.
+    # "select" min/max: bit-identical rollouts, faster over the ~1,000 of a tuning run.
     simulator = make_simulator(args.controller, scenarios[args.case], min_max="select")
     compile_time = time.perf_counter() - start
 
@@ -79,50 +117,52 @@ def run(args: argparse.Namespace) -> int:
         return np.array([cost(r, cost_name, ripple_limit=tuning.ripple_limit) for r in results])
 
     # The checkpoint's name carries the settings, so a changed setting never resumes a stale run.
-    key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
-    checkpoint = args.out.with_name(f".{args.out.stem}_{key}.checkpoint")
+    key = hashlib.sha256(json.dumps(to_jsonable(signature), sort_keys=True).encode())
+    checkpoint = args.out.with_name(f".{args.out.stem}_{key.hexdigest()[:12]}.checkpoint.npz")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    result = sso.minimize(
+    result = minimize(
+        optimizer,
         batch_cost,
-        [(tuning.lower_bound, tuning.upper_bound)] * len(GAIN_NAMES),
-        n_spiders=n_spiders,
-        n_iterations=n_iterations,
-        pf=settings["pf"],
+        [tuning.bounds] * len(GAIN_NAMES),
+        budget=budget,
         seed=seed,
-        vectorized=True,
         checkpoint=checkpoint,
+        settings=settings,
         progress=not args.no_progress,
     )
     wall = time.perf_counter() - start
     history = result.history
     buffer = io.BytesIO()
     np.savez(buffer, positions=history.x, costs=history.fun, iteration=history.iteration)
-    atomic_write_bytes(args.out.with_name(f"{args.out.stem}_history.npz"), buffer.getvalue())
-    atomic_write_json(
-        args.out,
-        {
-            "controller": args.controller,
-            "gains": [float(g) for g in result.x],
-            "gain_names": list(GAIN_NAMES),
-            "cost": float(result.fun) if math.isfinite(result.fun) else None,
-            "cost_name": cost_name,
-            "cost_unit": COSTS[cost_name],
-            "best_cost_history": [float(c) if math.isfinite(c) else None for c in history.best_fun],
-            "nfev": int(result.nfev),
-            "nit": int(result.nit),
-            "n_failed": int(result.n_failed),
-            "seed": seed,
-            "wall_time_s": wall,
-            "compile_time_s": compile_time,
-            "rollouts_per_s": result.nfev / max(wall - compile_time, 1e-9),
-            "message": result.message,
-            "settings": settings,
-        },
-    )
+    atomic_write_bytes(history_path(args.out), buffer.getvalue())
+    TuneRecord(
+        controller=args.controller,
+        optimizer=optimizer,
+        gains=tuple(float(g) for g in result.x),
+        gain_names=GAIN_NAMES,
+        cost=float(result.fun),
+        cost_name=cost_name,
+        cost_unit=COSTS[cost_name],
+        case=args.case,
+        seed=seed,
+        budget=budget,
+        bounds=tuning.bounds,
+        optimizer_settings=settings,
+        best_cost_history=tuple(float(c) for c in history.best_fun),
+        nfev=int(result.nfev),
+        nit=int(result.nit),
+        n_failed=int(result.n_failed),
+        wall_time_s=wall,
+        compile_time_s=compile_time,
+        rollouts_per_s=result.nfev / max(wall - compile_time, 1e-9),
+        message=result.message,
+        ripple_limit=tuning.ripple_limit,
+        made=made,
+    ).write(args.out)
     checkpoint.unlink(missing_ok=True)
     print(
-        f"tuned {args.controller.upper()}: {cost_name} = {result.fun:.6g} {COSTS[cost_name]} "
-        f"after {result.nit} iterations, {result.nfev} rollouts ({result.n_failed} infeasible) "
-        f"in {wall:.1f} s"
+        f"tuned {args.controller.upper()} with {optimizer}: {cost_name} = {result.fun:.6g} "
+        f"{COSTS[cost_name]} after {result.nit} iterations, {result.nfev} rollouts "
+        f"({result.n_failed} infeasible) in {wall:.1f} s"
     )
     return 0 if math.isfinite(result.fun) else 1

@@ -1,0 +1,266 @@
+"""The registry of controllers: the one place where every controller of the pipeline is named.
+
+Each entry of :data:`CONTROLLERS` gives a controller's control-law factory (a CasADi
+``law(e, de, gains) -> tau`` for :class:`model.simulation.ClosedLoopSimulator`), its gain
+names, its label and colour for tables and figures, and the paper's gain table when the paper
+tuned it. Every command-line choice, figure legend and table column is read from here; adding a
+controller is one entry below (and its name in ``REPORT_CONTROLLERS`` of ``reports/report.mk``,
+which a test keeps equal to this registry).
+
+All controllers share the paper's 9-gain structure, gains in the order :data:`GAIN_NAMES`:
+``K_p1..3, K_d1..3, K_o1..3``, one ``(K_p, K_d, K_o)`` per active joint (:func:`joint_gains`).
+
+Sign convention
+---------------
+Table 1 maps (e = PB, de = Z) to NM: a large positive error asks for a negative output.
+It is therefore written for ``e = measured - desired``. The simulator passes the control
+law ``e = desired - measured`` (the usual convention, and the one the paper prints), so
+each joint's torque is ``tau_i = K_o_i * FLC(sat(-K_p_i e_i), sat(-K_d_i de_i))``, a
+negative feedback. Feeding the FLC ``+e`` as printed makes a positive feedback that drives
+the robot out of its workspace (``error_sign=+1``, kept only to show that in a test). The
+linear PD takes ``e = desired - measured`` directly: ``tau_i = K_o_i sat(K_p_i e_i + K_d_i
+de_i)``, also a negative feedback.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+__all__ = [
+    "GAIN_NAMES",
+    "Controller",
+    "CONTROLLERS",
+    "controller",
+    "controller_names",
+    "joint_gains",
+    "validate_gains",
+    "fuzzy_control_law",
+    "pd_control_law",
+]
+
+GAIN_NAMES: tuple[str, ...] = (
+    "K_p1", "K_p2", "K_p3", "K_d1", "K_d2", "K_d3", "K_o1", "K_o2", "K_o3",
+)  # fmt: skip
+#: Units of the gains by kind, as the FLC inputs K_p e (e in rad) and K_d de (rad/s) read them.
+GAIN_UNITS: dict[str, str] = {"p": "1/rad", "d": "s/rad", "o": "N m"}
+
+
+def joint_gains(gains: Any) -> tuple[Any, Any, Any]:
+    """Split a 9-gain vector into ``(K_p, K_d, K_o)``, each of the 3 joints.
+
+    Parameters
+    ----------
+    gains : numpy array or casadi.SX / MX of 9 entries, or a sequence
+        In the order :data:`GAIN_NAMES`.
+
+    Returns
+    -------
+    tuple
+        ``(K_p, K_d, K_o)``: slices of 3 entries each, of the type of ``gains``.
+    """
+    return gains[0:3], gains[3:6], gains[6:9]
+
+
+def validate_gains(gains: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Check a 9-gain vector (order :data:`GAIN_NAMES`) and return it as an array.
+
+    Parameters
+    ----------
+    gains : sequence of float or numpy.ndarray
+        The 9 gains.
+
+    Returns
+    -------
+    numpy.ndarray, shape (9,)
+
+    Raises
+    ------
+    ValueError
+        Wrong length, NaN or infinite entries, or negative gains, naming the offender.
+    """
+    array = np.asarray(gains, dtype=float).ravel()
+    if array.size != len(GAIN_NAMES):
+        raise ValueError(
+            f"expected {len(GAIN_NAMES)} gains ({', '.join(GAIN_NAMES)}), got {array.size}"
+        )
+    for name, value in zip(GAIN_NAMES, array, strict=True):
+        if not math.isfinite(value):
+            raise ValueError(f"gain {name} is {value}: gains must be finite")
+        if value < 0:
+            raise ValueError(f"gain {name} = {value} is negative: gains must be >= 0")
+    return array
+
+
+def _symbols() -> tuple[ca.SX, ca.SX, ca.SX]:
+    return ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", len(GAIN_NAMES))
+
+
+def _law(name: str, e: ca.SX, de: ca.SX, gains: ca.SX, tau: ca.SX) -> ca.Function:
+    return ca.Function(name, [e, de, gains], [tau], ["e", "de", "gains"], ["tau"])
+
+
+def fuzzy_control_law(fuzzy_controller: Any, *, error_sign: int = -1) -> ca.Function:
+    """The paper's three joint fuzzy controllers as one control law for the simulator.
+
+    Parameters
+    ----------
+    fuzzy_controller : fuzzy.T1Controller or fuzzy.IT2Controller
+        Supplies ``pd_function(e, de, k_p, k_d, k_o) -> u``.
+    error_sign : {-1, +1}
+        -1 (default) feeds the FLC ``measured - desired``, the convention Table 1 is
+        written for (see the module docstring); +1 feeds it the printed
+        ``desired - measured`` and gives a positive feedback.
+
+    Returns
+    -------
+    casadi.Function
+        ``law(e, de, gains) -> tau`` with gains in the order :data:`GAIN_NAMES`.
+    """
+    if error_sign not in (-1, 1):
+        raise ValueError(f"error_sign must be -1 or +1, got {error_sign!r}")
+    e, de, gains = _symbols()
+    k_p, k_d, k_o = joint_gains(gains)
+    tau = ca.vertcat(
+        *(
+            fuzzy_controller.pd_function(error_sign * e[i], error_sign * de[i], k_p[i], k_d[i],
+                                         k_o[i])[0]
+            for i in range(3)
+        )
+    )  # fmt: skip
+    return _law("fuzzy_pd_law", e, de, gains, tau)
+
+
+def pd_control_law() -> ca.Function:
+    """The linear PD with the fuzzy controllers' 9-gain structure, as a control law.
+
+    ``tau_i = K_o_i * sat(K_p_i e_i + K_d_i de_i)`` with ``sat`` clipping to [-1, 1], as
+    the fuzzy controllers' normalised output is bounded; ``e = desired - measured`` (rad),
+    so this is a negative feedback.
+
+    Returns
+    -------
+    casadi.Function
+        ``law(e, de, gains) -> tau`` with gains in the order :data:`GAIN_NAMES`.
+    """
+    e, de, gains = _symbols()
+    k_p, k_d, k_o = joint_gains(gains)
+    tau = k_o * ca.fmin(ca.fmax(k_p * e + k_d * de, -1.0), 1.0)
+    return _law("linear_pd_law", e, de, gains, tau)
+
+
+def _pd_surface(x: Any, y: Any) -> np.ndarray:
+    """The PD's normalised map in Table 1's convention (inputs measured - desired)."""
+    return -np.clip(np.asarray(x, dtype=float) + np.asarray(y, dtype=float), -1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """One controller of the pipeline.
+
+    Parameters
+    ----------
+    name : str
+        Identifier used in file names and on the command line (``t1``).
+    label : str
+        Name in tables and legends (``T1``).
+    color : str
+        Matplotlib colour of its lines in every figure.
+    description : str
+        One line for the report.
+    law : callable
+        ``law(min_max) -> casadi.Function`` ``(e, de, gains) -> tau``; ``min_max`` is the
+        graph form of min and max (see :class:`fuzzy.T1Settings`), ignored where
+        irrelevant.
+    surface : callable
+        ``surface() -> u(x, y)``: the controller's normalised map of the scaled inputs
+        ``x = K_p (measured - desired)``, ``y = K_d (rate)`` to ``u`` in [-1, 1], in Table
+        1's sign convention (decreasing); for control surfaces and small-signal gains.
+    fuzzy : callable or None
+        ``fuzzy() -> fuzzy controller`` for the membership-function figure and the C
+        export; None for a controller without fuzzy sets.
+    paper_table : str or None
+        Key of the paper's tuned-gain table in ``reports/paper_data.json`` (``table3``), or
+        None when the paper did not tune this controller.
+    baseline : bool
+        A baseline that the fuzzy controllers are compared against (the linear PD).
+    gain_names : tuple of str
+        The gains, in order (the shared 9-gain structure :data:`GAIN_NAMES`).
+    """
+
+    name: str
+    label: str
+    color: str
+    description: str
+    law: Callable[[str], ca.Function]
+    surface: Callable[[], Callable[[Any, Any], Any]]
+    fuzzy: Callable[[], Any] | None = None
+    paper_table: str | None = None
+    baseline: bool = False
+    gain_names: tuple[str, ...] = GAIN_NAMES
+
+
+def _t1(min_max: str = "fmin") -> Any:
+    from fuzzy import T1Controller
+
+    return T1Controller(min_max=min_max)
+
+
+def _it2(min_max: str = "fmin") -> Any:
+    from fuzzy import IT2Controller
+
+    return IT2Controller(min_max=min_max)
+
+
+#: Every controller, in report order. One entry per controller; see the module docstring.
+CONTROLLERS: dict[str, Controller] = {
+    "t1": Controller(
+        name="t1", label="T1", color="#1f77b4",
+        description="PD-like Type-1 Mamdani fuzzy controller (the paper's Table 1 rules)",
+        law=lambda min_max="fmin": fuzzy_control_law(_t1(min_max)),
+        surface=_t1, fuzzy=_t1, paper_table="table3",
+    ),
+    "it2": Controller(
+        name="it2", label="IT2", color="#d62728",
+        description="PD-like interval Type-2 Mamdani fuzzy controller, Karnik-Mendel",
+        law=lambda min_max="fmin": fuzzy_control_law(_it2(min_max)),
+        surface=_it2, fuzzy=_it2, paper_table="table4",
+    ),
+    "pd": Controller(
+        name="pd", label="PD", color="#2ca02c",
+        description="linear PD with the same 9 gains, tau = K_o sat(K_p e + K_d de)",
+        law=lambda min_max="fmin": pd_control_law(),
+        surface=lambda: _pd_surface, baseline=True,
+    ),
+}  # fmt: skip
+
+
+def controller_names() -> tuple[str, ...]:
+    """Return the names of every registered controller, in report order."""
+    return tuple(CONTROLLERS)
+
+
+def controller(name: str) -> Controller:
+    """Return the registered controller ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`CONTROLLERS`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, listing the registered ones.
+    """
+    try:
+        return CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown controller {name!r}; choose from {list(CONTROLLERS)}"
+        ) from None
