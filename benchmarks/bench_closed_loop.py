@@ -8,8 +8,11 @@ import time
 
 import numpy as np
 
+from reports.controllers import CONTROLLERS
 from reports.numpy_loop import simulate_numpy
 from reports.scenarios import load_config, make_simulator
+
+FUZZY = [name for name, spec in CONTROLLERS.items() if spec.fuzzy is not None]
 
 GAINS = np.array([30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0])
 
@@ -31,7 +34,7 @@ def main() -> None:
         f"{'':>4} {'rollout':>9} {'steps/s':>8} {'batch 30':>9} {'cpu/wall':>8} "
         f"{'numpy loop':>10} {'ratio':>6} {'VM loop':>8} {'ratio':>6}"
     )
-    for kind in ("t1", "it2"):
+    for kind in FUZZY:
         start = time.perf_counter()
         sim = make_simulator(kind, case)
         build = time.perf_counter() - start

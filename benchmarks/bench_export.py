@@ -10,9 +10,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from reports.controllers import controller
+from reports.controllers import CONTROLLERS, controller
 from reports.records import TuneRecord
 from reports.stages.export import export
+
+FUZZY = [name for name, spec in CONTROLLERS.items() if spec.fuzzy is not None]
 
 GAINS = [30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0]
 CALLS = 200_000
@@ -58,7 +60,7 @@ int main(void) {
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         build = Path(tmp)
-        for kind in ("t1", "it2"):
+        for kind in FUZZY:
             TuneRecord.given(kind, GAINS).write(build / f"tune_{kind}.json")
         out = export(build)
         (out / "bench.c").write_text(HARNESS % CALLS)

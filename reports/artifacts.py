@@ -20,6 +20,11 @@ from reports.controllers import controller as spec_of
 from reports.files import read_npz
 from reports.records import Made, SimRecord, TuneRecord
 
+__all__ = [
+    "CASES", "SimRun", "BuildInputs", "load_build", "read_sim", "paper_controllers", "paper_gains",
+    "paper_gains_csv", "load_paper_data", "tune_path", "sim_path", "paper_sim_path", "history_path",
+]  # fmt: skip
+
 CASES: tuple[str, ...] = ("I", "II")
 PAPER_DATA: Path = Path(__file__).resolve().parent / "paper_data.json"
 
@@ -40,7 +45,13 @@ class SimRun:
     arrays: dict[str, np.ndarray]
 
     def metric(self, name: str) -> float:
-        """Return metric ``name`` in its stored unit (NaN when absent)."""
+        """Return metric ``name`` in its stored unit (NaN when absent).
+
+        Parameters
+        ----------
+        name : str
+            A metric of :func:`model.metrics.tracking_metrics`.
+        """
         return self.record.metric(name)
 
 
@@ -72,7 +83,15 @@ class BuildInputs:
     paper_sims: dict[tuple[str, str], SimRun] = field(default_factory=dict)
 
     def sim(self, controller: str, case: str) -> SimRun:
-        """Return the simulation of ``controller`` on ``case``."""
+        """Return the simulation of ``controller`` on ``case``.
+
+        Parameters
+        ----------
+        controller : str
+            Registered controller name.
+        case : str
+            ``"I"`` or ``"II"``.
+        """
         return self.sims[(controller, case)]
 
     def made(self) -> Made:
@@ -89,32 +108,82 @@ class BuildInputs:
 
 
 def paper_controllers(names: tuple[str, ...] | None = None) -> tuple[str, ...]:
-    """Return the controllers (of ``names``, default all) whose gains the paper published."""
+    """Return the controllers (of ``names``, default all) whose gains the paper published.
+
+    Parameters
+    ----------
+    names : tuple of str, optional
+        Controller names (default: every registered one).
+    """
     return tuple(c for c in (names or controller_names()) if spec_of(c).paper_table)
 
 
 def tune_path(build: Path, controller: str) -> Path:
-    """Path of the tuning record of ``controller``."""
+    """Path of the tuning record of ``controller``.
+
+    Parameters
+    ----------
+    build : Path
+        The build folder.
+    controller : str
+        Registered controller name.
+    """
     return Path(build) / f"tune_{controller}.json"
 
 
 def history_path(tune_json: Path) -> Path:
-    """Path of the tuning history (every evaluated position) beside ``tune_json``."""
+    """Path of the tuning history (every evaluated position) beside ``tune_json``.
+
+    Parameters
+    ----------
+    tune_json : Path
+        A ``tune_*.json``.
+    """
     return tune_json.with_name(f"{tune_json.stem}_history.npz")
 
 
 def sim_path(build: Path, controller: str, case: str, suffix: str = ".npz") -> Path:
-    """Path of the simulation of ``controller`` on ``case`` (``.npz`` or ``.json``)."""
+    """Path of the simulation of ``controller`` on ``case`` (``.npz`` or ``.json``).
+
+    Parameters
+    ----------
+    build : Path
+        The build folder.
+    controller : str
+        Registered controller name.
+    case : str
+        ``"I"`` or ``"II"``.
+    suffix : str
+        ``".npz"`` or ``".json"``.
+    """
     return Path(build) / f"sim_{controller}_case{case}{suffix}"
 
 
 def paper_sim_path(build: Path, controller: str, case: str, suffix: str = ".json") -> Path:
-    """Path of the simulation of ``controller`` on ``case`` with the paper's own gains."""
+    """Path of the simulation of ``controller`` on ``case`` with the paper's own gains.
+
+    Parameters
+    ----------
+    build : Path
+        The build folder.
+    controller : str
+        Registered controller name.
+    case : str
+        ``"I"`` or ``"II"``.
+    suffix : str
+        ``".json"`` or ``".npz"``.
+    """
     return Path(build) / f"papergains_{controller}_case{case}{suffix}"
 
 
 def read_sim(json_path: Path) -> SimRun:
-    """Read one simulation: the record and the ``.npz`` beside it."""
+    """Read one simulation: the record and the ``.npz`` beside it.
+
+    Parameters
+    ----------
+    json_path : Path
+        The ``sim_*.json`` (or ``papergains_*.json``) record.
+    """
     return SimRun(SimRecord.read(json_path), read_npz(json_path.with_suffix(".npz")))
 
 
@@ -151,12 +220,25 @@ def load_build(
 
 
 def load_paper_data(path: Path = PAPER_DATA) -> dict[str, Any]:
-    """Return the paper's published numbers (``reports/paper_data.json``)."""
+    """Return the paper's published numbers (``reports/paper_data.json``).
+
+    Parameters
+    ----------
+    path : Path
+        Default: ``reports/paper_data.json``.
+    """
     return json.loads(Path(path).read_text(encoding="utf-8"))
 
 
 def paper_gains(controller: str, paper: dict[str, Any] | None = None) -> list[float]:
     """Return the paper's tuned gains of ``controller`` (its Table 3 or 4), in gain order.
+
+    Parameters
+    ----------
+    controller : str
+        Registered controller name.
+    paper : dict, optional
+        The paper's numbers (default: :func:`load_paper_data`).
 
     Raises
     ------
@@ -172,5 +254,11 @@ def paper_gains(controller: str, paper: dict[str, Any] | None = None) -> list[fl
 
 
 def paper_gains_csv(controller: str) -> str:
-    """Return :func:`paper_gains` as ``it2rrr simulate --gains`` expects it (comma-separated)."""
+    """Return :func:`paper_gains` as ``it2rrr simulate --gains`` expects it (comma-separated).
+
+    Parameters
+    ----------
+    controller : str
+        A controller the paper tuned.
+    """
     return ",".join(repr(g) for g in paper_gains(controller))

@@ -186,7 +186,7 @@ def baseline_findings(rows: Sequence[dict[str, Any]]) -> list[str]:
             continue
         verb = "beats" if r["beats_baseline"] else "does not beat"
         out.append(f"Case {r['case']}: {r['controller']} {verb} the tuned {r['baseline']} "
-                   f"(Cartesian RMSE {r['rmse']:.4g} mm against {r['rmse_baseline']:.4g} mm, "
-                   f"ratio {r['ratio']:.3g}).")
+                   f"(Cartesian RMSE {r['rmse']:.4g} mm against {r['rmse_baseline']:.4g} mm"
+                   + (f", ratio {r['ratio']:.3g})." if r["ratio"] is not None else ")."))
     return out
 

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+__all__ = ["atomic_write_bytes", "write_json_atomic", "to_jsonable", "num", "read_json", "read_npz"]
+
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` through a temporary file and an atomic rename.
@@ -43,13 +45,27 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
 
 
 def write_json_atomic(path: str | os.PathLike[str], data: Any) -> Path:
-    """Write ``data`` as strict JSON (non-finite floats become ``null``), atomically."""
+    """Write ``data`` as strict JSON (non-finite floats become ``null``), atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination.
+    data : Any
+        Converted by :func:`to_jsonable`.
+    """
     text = json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n"
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Convert numpy scalars/arrays, tuples, paths and dataclasses to JSON; NaN and inf to None."""
+    """Convert numpy scalars/arrays, tuples, paths and dataclasses to JSON; NaN and inf to None.
+
+    Parameters
+    ----------
+    obj : Any
+        Any nesting of dicts, sequences, numpy values, paths and dataclasses.
+    """
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return to_jsonable({f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)})
     if isinstance(obj, dict):
@@ -71,7 +87,13 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def num(value: Any) -> float:
-    """Return ``value`` as a float, NaN for None (JSON null) or anything non-numeric."""
+    """Return ``value`` as a float, NaN for None (JSON null) or anything non-numeric.
+
+    Parameters
+    ----------
+    value : Any
+        A JSON value.
+    """
     try:
         return float(value)
     except (TypeError, ValueError):
@@ -79,7 +101,13 @@ def num(value: Any) -> float:
 
 
 def read_json(path: Path) -> dict[str, Any]:
-    """Read a JSON file, with a clear error naming the stage that should have written it."""
+    """Read a JSON file, with a clear error naming the stage that should have written it.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    """
     if not path.exists():
         raise FileNotFoundError(
             f"{path} is missing: run the stage that writes it first (see reports/report.mk)"
@@ -91,7 +119,13 @@ def read_json(path: Path) -> dict[str, Any]:
 
 
 def read_npz(path: Path) -> dict[str, np.ndarray]:
-    """Read every array of an ``.npz`` file into a dict."""
+    """Read every array of an ``.npz`` file into a dict.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    """
     if not path.exists():
         raise FileNotFoundError(
             f"{path} is missing: run the stage that writes it first (see reports/report.mk)"

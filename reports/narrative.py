@@ -277,17 +277,6 @@ def banner_html(results: dict[str, Any]) -> str:
 
 
 def baselines_html(results: dict[str, Any]) -> str:
-    """Render, in one sentence per case, whether the fuzzy controllers beat the tuned PD."""
-    rows = results["tables"].get("baselines", {}).get("rows", [])
-    if not rows:
-        return ""
-    wins = sum(bool(r["beats_baseline"]) for r in rows)
-    return (f"<p><b>Against a tuned linear baseline:</b> a fuzzy controller has the lower "
-            f"Cartesian RMSE in {wins} of {len(rows)} comparisons (controller, baseline, case); "
-            "see <a href='#table-baselines'>the baseline table</a>.</p>")  # fmt: skip
-
-
-def baselines_html(results: dict[str, Any]) -> str:
     """Render in one sentence whether the fuzzy controllers beat the tuned baselines."""
     rows = results["tables"].get("baselines", {}).get("rows", [])
     if not rows:

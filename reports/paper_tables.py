@@ -56,6 +56,13 @@ def table(table_id: str, title: str, columns: list[dict[str, Any]], rows: list[d
             "rows": rows, "notes": list(notes), **extra}  # fmt: skip
 
 
+def optimizer_label(name: str) -> str:
+    """Return the table label of optimizer ``name`` (the name itself when unregistered)."""
+    from reports.optimizers import OPTIMIZERS
+
+    return OPTIMIZERS[name].label if name in OPTIMIZERS else name
+
+
 def label(name: str) -> str:
     """Return the table label of the registered controller ``name``."""
     return controller(name).label
@@ -139,8 +146,8 @@ def gains_table(paper: dict[str, Any], inputs: BuildInputs, name: str) -> dict[s
     columns = [col("description", "Gain", None), col("symbol", "Symbol", None),
                col("paper", "Paper", "as printed (none)"), col("ours", "Ours", "see unit_ours"),
                col("unit_ours", "Our unit", None), col("on_bound", "On search bound", None)]
-    notes = [f"Our gains: {tune.optimizer} on Case {tune.case}, cost {tune.cost_name} = "
-             f"{num(tune.cost) * M_TO_MM:.4g} mm, seed {tune.seed}.",
+    notes = [f"Our gains: {optimizer_label(tune.optimizer)} on Case {tune.case}, cost "
+             f"{tune.cost_name} = {num(tune.cost) * M_TO_MM:.4g} mm, seed {tune.seed}.",
              "The FLC inputs are K_p e and K_d de with e in rad and de in rad/s, so we read "
              "K_p in 1/rad, K_d in s/rad and K_o in N m; the paper prints no units.",
              f"'On search bound': within {BOUND_TOL:g} x (upper - lower) of a bound of "

@@ -18,13 +18,21 @@ from typing import Any
 from reports.controllers import validate_gains
 from reports.files import num, read_json, write_json_atomic
 
+__all__ = ["SCHEMA_VERSION", "Made", "TuneRecord", "SimRecord", "made_with", "repo_relative"]
+
 REPO_ROOT: Path = Path(__file__).resolve().parents[1]
 #: Version of the records' layout; a record of another version is refused with a clear error.
 SCHEMA_VERSION = 2
 
 
 def repo_relative(path: str | os.PathLike[str]) -> str:
-    """Return ``path`` relative to the checkout when it lies inside it."""
+    """Return ``path`` relative to the checkout when it lies inside it.
+
+    Parameters
+    ----------
+    path : path-like
+        Any path.
+    """
     try:
         return str(Path(path).resolve().relative_to(REPO_ROOT))
     except ValueError:
@@ -57,7 +65,13 @@ class Made:
 
 
 def made_with(config_path: str | os.PathLike[str] | None) -> Made:
-    """Return the :class:`Made` of a run configured by ``config_path`` (None: the default)."""
+    """Return the :class:`Made` of a run configured by ``config_path`` (None: the default).
+
+    Parameters
+    ----------
+    config_path : path-like or None
+        The scenario file (None: ``reports/scenarios.toml``).
+    """
     import tomllib
 
     from reports.scenarios import DEFAULT_CONFIG, parse_config
@@ -147,7 +161,13 @@ class TuneRecord:
     schema_version: int = SCHEMA_VERSION
 
     def write(self, path: str | os.PathLike[str]) -> Path:
-        """Write the record as JSON, atomically."""
+        """Write the record as JSON, atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        """
         return write_json_atomic(path, self)
 
     @classmethod
@@ -252,7 +272,13 @@ class SimRecord:
     schema_version: int = SCHEMA_VERSION
 
     def write(self, path: str | os.PathLike[str]) -> Path:
-        """Write the record as JSON, atomically."""
+        """Write the record as JSON, atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        """
         return write_json_atomic(path, self)
 
     @classmethod
@@ -268,6 +294,12 @@ class SimRecord:
             raise ValueError(f"{path}: not a valid simulation record: {error}") from None
 
     def metric(self, name: str) -> float:
-        """Return metric ``name`` in its stored unit (NaN when absent or null)."""
+        """Return metric ``name`` in its stored unit (NaN when absent or null).
+
+        Parameters
+        ----------
+        name : str
+            A metric of :func:`model.metrics.tracking_metrics`.
+        """
         entry = self.metrics.get(name)
         return math.nan if entry is None else num(entry.get("value"))

@@ -73,7 +73,13 @@ class Scenario:
     loop: LoopSettings
 
     def disturbance(self, t: np.ndarray) -> np.ndarray:
-        """Disturbance torque at the times ``t`` (n,), s: shape (n, 3), N m."""
+        """Disturbance torque at the times ``t`` (n,), s: shape (n, 3), N m.
+
+        Parameters
+        ----------
+        t : numpy.ndarray, shape (n,)
+            Times, s.
+        """
         value = self.disturbance_amplitude * np.sin(self.disturbance_frequency * np.asarray(t))
         return np.repeat(value[:, None], 3, axis=1)
 

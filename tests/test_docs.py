@@ -28,6 +28,11 @@ MODULES = [
     "sso",
     "reports.scenarios",
     "reports.numpy_loop",
+    "reports.controllers",
+    "reports.optimizers",
+    "reports.records",
+    "reports.artifacts",
+    "reports.files",
 ]
 
 

@@ -52,7 +52,9 @@ def test_hand_picked_gains_track_the_square(case_one):
 def test_the_printed_error_sign_is_a_positive_feedback():
     # Table 1 is written for e = measured - desired; fed desired - measured, the loop diverges.
     for kind in ("t1", "it2"):
-        sim = make_simulator(kind, SCENARIOS["I"], law=fuzzy_control_law(CONTROLLERS[kind].fuzzy(), error_sign=+1))
+        sim = make_simulator(
+            kind, SCENARIOS["I"], law=fuzzy_control_law(CONTROLLERS[kind].fuzzy(), error_sign=+1)
+        )
         result = sim.simulate(HAND_PICKED)
         assert not result.feasible, kind
         assert _cost(result) == float("inf")

@@ -48,6 +48,10 @@ def _set(obj: Any, **values: Any) -> None:
         object.__setattr__(obj, key, value)
 
 
+#: sso.minimize's own defaults (the paper's N = 30 and Cuevas et al.'s PF = 0.7), stated there.
+_SSO_DEFAULTS = inspect.signature(sso.minimize).parameters
+
+
 @dataclass(frozen=True)
 class SSOSettings:
     """Settings of :func:`sso.minimize` under a budget.
@@ -64,8 +68,8 @@ class SSOSettings:
         restarted.
     """
 
-    n_spiders: int = 30
-    pf: float = 0.7
+    n_spiders: int = _SSO_DEFAULTS["n_spiders"].default
+    pf: float = _SSO_DEFAULTS["pf"].default
     n_iterations: int | None = None
 
     def __post_init__(self) -> None:

@@ -354,14 +354,19 @@ def seeds_table(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def seed_finding(rows: list[dict[str, Any]]) -> str:
-    """One sentence: in how many seeds T1 beats IT2, with the medians."""
-    pairs = [(r[f"{PAPER_PAIR[0]}_rmse_I"], r[f"{PAPER_PAIR[1]}_rmse_I"]) for r in rows]
+    """One sentence: in how many seeds T1 beats IT2, with every controller's median."""
+    first, second = PAPER_PAIR
+    pairs = [(r[f"{first}_rmse_I"], r[f"{second}_rmse_I"]) for r in rows]
     pairs = [(a, b) for a, b in pairs if a is not None and b is not None]
     wins = sum(a < b for a, b in pairs)
-    t1, it2 = (float(np.median([p[i] for p in pairs])) for i in (0, 1))
+    medians = []
+    for kind in controller_names():
+        values = [r[f"{kind}_rmse_I"] for r in rows if r[f"{kind}_rmse_I"] is not None]
+        medians.append(f"{_label(kind)} {np.median(values):.4g} mm" if values else "")
+    medians = ", ".join(m for m in medians if m)
     return (
-        f"Over {len(pairs)} SSO seeds, tuned T1 has the lower Case I RMSE in {wins} and IT2 "
-        f"in {len(pairs) - wins} (medians: T1 {t1:.4g} mm, IT2 {it2:.4g} mm)."
+        f"Over {len(pairs)} seeds, tuned T1 has the lower Case I RMSE in {wins} and IT2 "
+        f"in {len(pairs) - wins} (medians: {medians})."
     )
 
 

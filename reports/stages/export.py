@@ -2,8 +2,9 @@
 
 Writes into ``DIR/export/``:
 
-* ``{c}_joint{1,2,3}.c/.h`` for every fuzzy controller ``c`` of the registry: each joint's tuned PD-like
-  fuzzy controller with its gains baked in (see :mod:`fuzzy.export` for the signatures).
+* ``{c}_joint{1,2,3}.c/.h`` for every fuzzy controller ``c`` of the registry: each
+  joint's tuned PD-like fuzzy controller with its gains baked in (see :mod:`fuzzy.export`
+  for the signatures).
   Table 1 is written for ``e = measured - desired``: call them with
   ``e = theta_measured - theta_desired`` (rad) and ``de`` its rate (rad/s); they return
   the joint torque, N m.

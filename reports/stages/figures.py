@@ -353,8 +353,8 @@ def figure_specs(inputs: BuildInputs) -> list[FigureSpec]:
     specs.append(FigureSpec(
         "caseI_torque_zoom", _bind_case(draw_torque_zoom, "I"),
         f"Case I. Active-joint torques over {ZOOM_WINDOW_S[0]}-{ZOOM_WINDOW_S[1]} s, held over "
-        f"each {period_ms:g} ms control period, N m vs s: shows any chattering at the sampling rate "
-        "that the full-length plot only shows as a band.", None, "I"))
+        f"each {period_ms:g} ms control period, N m vs s: shows any chattering at the sampling "
+        "rate that the full-length plot only shows as a band.", None, "I"))
     specs.append(FigureSpec(
         "deviation", draw_deviation,
         "Effect of the disturbance: Case II minus Case I response of each controller "
