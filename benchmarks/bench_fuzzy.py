@@ -51,8 +51,10 @@ def _pyit2fls_systems(t1: T1Controller, it2: IT2Controller):
     t1fls.add_input_variable("de")
     t1fls.add_output_variable("u")
     sets1 = {
-        v: {lab: p.T1FS(domain, p.tri_mf, tri(t)) for lab, t in zip(part.labels, part.sets,
-                                                                     strict=True)}
+        v: {
+            lab: p.T1FS(domain, p.tri_mf, tri(t))
+            for lab, t in zip(part.labels, part.sets, strict=True)
+        }
         for v, part in (("e", s1.error), ("de", s1.error_rate), ("u", s1.output))
     }
     s2 = it2.settings
@@ -70,20 +72,24 @@ def _pyit2fls_systems(t1: T1Controller, it2: IT2Controller):
     for r, row in enumerate(s1.rule_table):
         for c, label in enumerate(row):
             rate, err = s1.error_rate.labels[r], s1.error.labels[c]
-            t1fls.add_rule([("e", sets1["e"][err]), ("de", sets1["de"][rate])],
-                           [("u", sets1["u"][label])])
-            it2fls.add_rule([("e", sets2["e"][err]), ("de", sets2["de"][rate])],
-                            [("u", sets2["u"][label])])
+            t1fls.add_rule(
+                [("e", sets1["e"][err]), ("de", sets1["de"][rate])], [("u", sets1["u"][label])]
+            )
+            it2fls.add_rule(
+                [("e", sets2["e"][err]), ("de", sets2["de"][rate])], [("u", sets2["u"][label])]
+            )
 
     def run_t1(e, de):
-        return np.array([t1fls.evaluate({"e": a, "de": b})[1]["u"] for a, b in zip(e, de,
-                                                                                   strict=True)])
+        return np.array(
+            [t1fls.evaluate({"e": a, "de": b})[1]["u"] for a, b in zip(e, de, strict=True)]
+        )
 
     def run_it2(e, de):
         out = []
         for a, b in zip(e, de, strict=True):
-            _, tr = it2fls.evaluate({"e": a, "de": b}, p.min_t_norm, p.max_s_norm, domain,
-                                    algorithm="KM")
+            _, tr = it2fls.evaluate(
+                {"e": a, "de": b}, p.min_t_norm, p.max_s_norm, domain, algorithm="KM"
+            )
             out.append(p.crisp(tr["u"]))
         return np.array(out)
 
@@ -102,14 +108,23 @@ def main() -> None:
         run_t1_p = run_it2_p = None
         print(f"pyit2fls not importable ({exc}); skipping it (pip install pyit2fls)")
 
-    print(f"K = {it2.settings.n_points}; batch {N_BATCH:,} (numpy {N_NUMPY:,}, pyit2fls "
-          f"{N_PYIT2FLS}); CPU time per evaluation, one core")
-    print(f"{'':>4} {'min_max':>10} {'compiled':>10} {'instr':>6} {'compile':>8} "
-          f"{'numpy':>10} {'ratio':>7} {'pyit2fls':>10} {'ratio':>8} {'target':>7}")
+    print(
+        f"K = {it2.settings.n_points}; batch {N_BATCH:,} (numpy {N_NUMPY:,}, pyit2fls "
+        f"{N_PYIT2FLS}); CPU time per evaluation, one core"
+    )
+    print(
+        f"{'':>4} {'min_max':>10} {'compiled':>10} {'instr':>6} {'compile':>8} "
+        f"{'numpy':>10} {'ratio':>7} {'pyit2fls':>10} {'ratio':>8} {'target':>7}"
+    )
     specs = (
         ("T1", T1Controller, lambda a, b: ref.t1_reference(a, b, t1.settings), run_t1_p, 1.5),
-        ("IT2", IT2Controller, lambda a, b: ref.it2_reference(a, b, it2.settings)[0],
-         run_it2_p, 3.0),
+        (
+            "IT2",
+            IT2Controller,
+            lambda a, b: ref.it2_reference(a, b, it2.settings)[0],
+            run_it2_p,
+            3.0,
+        ),
     )
     args = (e[None, :], de[None, :])
     notes = []
@@ -136,25 +151,39 @@ def main() -> None:
                 notes.append(f"{label} {mode}: speed-up over fmin (compiled): {t_fmin / t_c:.1f}x")
             out = mapped(*args)
             got = np.asarray(out[0] if isinstance(out, tuple | list) else out).ravel()
-            p_cols = (f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x" if t_p is not None
-                      else f"{'-':>10} {'-':>8}")
+            p_cols = (
+                f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x"
+                if t_p is not None
+                else f"{'-':>10} {'-':>8}"
+            )
             verdict = "ok" if t_c * 1e6 <= target else "MISSED"
-            print(f"{label:>4} {mode:>10} {t_c * 1e6:>8.3f}us {ctl.function.n_instructions():>6} "
-                  f"{build:>7.1f}s {t_np * 1e6:>8.2f}us {t_np / t_c:>6.0f}x {p_cols} "
-                  f"{target:>4} us {verdict}")
-            notes.append(f"{label} {mode}: numpy reference agrees to "
-                         f"{np.abs(u_np - got[:N_NUMPY]).max():.1e}"
-                         + (f", pyit2fls to {np.abs(u_p - got[:N_PYIT2FLS]).max():.1e}"
-                            if u_p is not None else ""))
+            print(
+                f"{label:>4} {mode:>10} {t_c * 1e6:>8.3f}us {ctl.function.n_instructions():>6} "
+                f"{build:>7.1f}s {t_np * 1e6:>8.2f}us {t_np / t_c:>6.0f}x {p_cols} "
+                f"{target:>4} us {verdict}"
+            )
+            notes.append(
+                f"{label} {mode}: numpy reference agrees to "
+                f"{np.abs(u_np - got[:N_NUMPY]).max():.1e}"
+                + (
+                    f", pyit2fls to {np.abs(u_p - got[:N_PYIT2FLS]).max():.1e}"
+                    if u_p is not None
+                    else ""
+                )
+            )
             if label == "IT2":
-                notes.append(f"IT2 {mode}: controller share of a 6,000-step rollout with 3 "
-                             f"evaluations per step: {3 * 6000 * t_c * 1e3:.1f} ms")
+                notes.append(
+                    f"IT2 {mode}: controller share of a 6,000-step rollout with 3 "
+                    f"evaluations per step: {3 * 6000 * t_c * 1e3:.1f} ms"
+                )
     print("compile: wall time of compile_function (0 when cached)")
     for note in notes:
         print(note)
-    print("pyit2fls T1 CoG uses trapezoid weights (half weight at y = +-1), not the discrete "
-          "centroid of fuzzy.inference.centroid (checked: equal to 3e-16 with those weights); "
-          "its IT2 KM matches.")
+    print(
+        "pyit2fls T1 CoG uses trapezoid weights (half weight at y = +-1), not the discrete "
+        "centroid of fuzzy.inference.centroid (checked: equal to 3e-16 with those weights); "
+        "its IT2 KM matches."
+    )
 
 
 if __name__ == "__main__":

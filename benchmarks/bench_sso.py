@@ -45,8 +45,14 @@ def overhead_ms_per_iteration(n_iterations: int = 300, repeats: int = 5) -> tupl
             return out
 
         t0 = time.perf_counter()
-        res = sso.minimize(timed, p.bounds, n_spiders=N_SPIDERS, n_iterations=n_iterations,
-                           seed=rep, vectorized=True)
+        res = sso.minimize(
+            timed,
+            p.bounds,
+            n_spiders=N_SPIDERS,
+            n_iterations=n_iterations,
+            seed=rep,
+            vectorized=True,
+        )
         total = time.perf_counter() - t0
         per_iter.append((total - spent[0]) / (res.nit + 1) * 1e3)
     return float(np.median(per_iter)), float(np.min(per_iter))
@@ -67,8 +73,16 @@ def _de(p, budget: int, seed: int) -> tuple[float, int]:
     # Population of N_SPIDERS like SSO; each generation costs N_SPIDERS evaluations.
     maxiter = budget // N_SPIDERS - 1
     res = differential_evolution(
-        lambda X: p(X.T), p.bounds, maxiter=maxiter, init=init, seed=seed, polish=False,
-        tol=0.0, atol=0.0, vectorized=True, updating="deferred",
+        lambda X: p(X.T),
+        p.bounds,
+        maxiter=maxiter,
+        init=init,
+        seed=seed,
+        polish=False,
+        tol=0.0,
+        atol=0.0,
+        vectorized=True,
+        updating="deferred",
     )
     return float(res.fun), int(res.nfev)
 
@@ -81,8 +95,10 @@ def _summary(values: list[float]) -> str:
 def comparison_table() -> list[str]:
     """Final costs at equal budget, one row per problem."""
     rows = []
-    header = (f"{'problem':20s} {'nfev':>5s} | {'SSO':>26s} | {'SSO raw distances':>26s} | "
-              f"{'differential evolution':>26s} | {'random search':>26s}")
+    header = (
+        f"{'problem':20s} {'nfev':>5s} | {'SSO':>26s} | {'SSO raw distances':>26s} | "
+        f"{'differential evolution':>26s} | {'random search':>26s}"
+    )
     rows.append(header)
     rows.append("-" * len(header))
     for name in FUNCTIONS:
@@ -90,11 +106,24 @@ def comparison_table() -> list[str]:
             p = problem(name, dim=DIM, shifted=shifted)
             f_sso, f_raw, f_de, f_rs, budgets = [], [], [], [], []
             for seed in SEEDS:
-                res = sso.minimize(p, p.bounds, n_spiders=N_SPIDERS, n_iterations=N_ITERATIONS,
-                                   seed=seed, vectorized=True)
-                raw = sso.minimize(p, p.bounds, n_spiders=N_SPIDERS,
-                                   n_iterations=N_ITERATIONS, seed=seed, vectorized=True,
-                                   distance="raw", max_nfev=res.nfev)
+                res = sso.minimize(
+                    p,
+                    p.bounds,
+                    n_spiders=N_SPIDERS,
+                    n_iterations=N_ITERATIONS,
+                    seed=seed,
+                    vectorized=True,
+                )
+                raw = sso.minimize(
+                    p,
+                    p.bounds,
+                    n_spiders=N_SPIDERS,
+                    n_iterations=N_ITERATIONS,
+                    seed=seed,
+                    vectorized=True,
+                    distance="raw",
+                    max_nfev=res.nfev,
+                )
                 de_f, de_n = _de(p, res.nfev, seed)
                 assert de_n <= res.nfev and raw.nfev <= res.nfev
                 f_sso.append(res.fun)
@@ -102,22 +131,30 @@ def comparison_table() -> list[str]:
                 f_de.append(de_f)
                 f_rs.append(_random_search(p, res.nfev, seed))
                 budgets.append(res.nfev)
-            rows.append(f"{p.name:20s} {int(np.median(budgets)):5d} | {_summary(f_sso):>26s} | "
-                        f"{_summary(f_raw):>26s} | {_summary(f_de):>26s} | "
-                        f"{_summary(f_rs):>26s}")
+            rows.append(
+                f"{p.name:20s} {int(np.median(budgets)):5d} | {_summary(f_sso):>26s} | "
+                f"{_summary(f_raw):>26s} | {_summary(f_de):>26s} | "
+                f"{_summary(f_rs):>26s}"
+            )
     return rows
 
 
 def main() -> None:
     """Print the overhead and the comparison table."""
     med, best = overhead_ms_per_iteration()
-    print(f"SSO overhead per iteration (N = {N_SPIDERS}, d = {DIM}, cost excluded): "
-          f"median {med:.3f} ms, min {best:.3f} ms")
+    print(
+        f"SSO overhead per iteration (N = {N_SPIDERS}, d = {DIM}, cost excluded): "
+        f"median {med:.3f} ms, min {best:.3f} ms"
+    )
     print()
-    print(f"Final cost at equal budget: N = {N_SPIDERS}, {N_ITERATIONS} iterations, "
-          f"median [IQR] over {len(SEEDS)} seeds.")
-    print("Budget nfev = SSO's own evaluations (per seed); DE: population 30, "
-          "floor(nfev / 30) generations, no polish; random search: exactly nfev samples.")
+    print(
+        f"Final cost at equal budget: N = {N_SPIDERS}, {N_ITERATIONS} iterations, "
+        f"median [IQR] over {len(SEEDS)} seeds."
+    )
+    print(
+        "Budget nfev = SSO's own evaluations (per seed); DE: population 30, "
+        "floor(nfev / 30) generations, no polish; random search: exactly nfev samples."
+    )
     for row in comparison_table():
         print(row)
 

@@ -250,8 +250,11 @@ class _Controller:
         u = self.function(k_p * e, k_d * de)
         u = u[0] if isinstance(u, tuple | list) else u
         self.pd_function = ca.Function(
-            self._name + "_pd", [e, de, k_p, k_d, k_o], [k_o * u],
-            ["e", "de", "k_p", "k_d", "k_o"], ["u"],
+            self._name + "_pd",
+            [e, de, k_p, k_d, k_o],
+            [k_o * u],
+            ["e", "de", "k_p", "k_d", "k_o"],
+            ["u"],
         )
         self._maps: dict[int, ca.Function] = {}
 
@@ -453,4 +456,3 @@ class IT2Controller(_Controller):
             y_l, y_r = inference.eiasc(self.y, lower, upper)
         u = (y_l + y_r) / 2.0
         return tuple(inference.nan_guard(v, e_s, de_s) for v in (u, y_l, y_r))
-

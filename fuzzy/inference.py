@@ -342,9 +342,7 @@ def km_iterative(
     return ca.if_else(check_l == c_l, c_l, nan), ca.if_else(check_r == c_r, c_r, nan)
 
 
-def eiasc(
-    y: np.ndarray, lower: Sequence[ca.SX], upper: Sequence[ca.SX]
-) -> tuple[ca.SX, ca.SX]:
+def eiasc(y: np.ndarray, lower: Sequence[ca.SX], upper: Sequence[ca.SX]) -> tuple[ca.SX, ca.SX]:
     """Enhanced iterative algorithm with stop condition (EIASC, Wu and Nie 2011), unrolled.
 
     ``y_l``: start from all-lower weights and move the switch point right one grid point

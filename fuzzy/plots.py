@@ -128,9 +128,7 @@ def plot_control_surface(controller: Any, ax: Axes | None = None, n: int = 41) -
     return ax
 
 
-def plot_surface_difference(
-    t1: Any, it2: Any, ax: Axes | None = None, n: int = 41
-) -> Axes:
+def plot_surface_difference(t1: Any, it2: Any, ax: Axes | None = None, n: int = 41) -> Axes:
     """Plot ``u_IT2(e, de) - u_T1(e, de)`` over [-1, 1]^2 as filled contours.
 
     Parameters

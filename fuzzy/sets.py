@@ -131,8 +131,7 @@ class Triangle:
             raise ValueError(f"triangle parameters must be finite, got {values}")
         if not self.left < self.peak < self.right:
             raise ValueError(
-                "triangle needs left < peak < right, got "
-                f"({self.left}, {self.peak}, {self.right})"
+                f"triangle needs left < peak < right, got ({self.left}, {self.peak}, {self.right})"
             )
         if not 0.0 < self.height <= 1.0:
             raise ValueError(f"triangle height must be in (0, 1], got {self.height}")
@@ -236,9 +235,7 @@ class Partition:
         object.__setattr__(self, "labels", _check_labels(self.labels))
         object.__setattr__(self, "sets", tuple(self.sets))
         if len(self.sets) != len(self.labels):
-            raise ValueError(
-                f"partition has {len(self.labels)} labels but {len(self.sets)} sets"
-            )
+            raise ValueError(f"partition has {len(self.labels)} labels but {len(self.sets)} sets")
         if not all(isinstance(s, Triangle) for s in self.sets):
             raise ValueError("partition sets must be Triangle instances")
 

@@ -49,9 +49,16 @@ def improvement_inconsistencies(paper: dict[str, Any]) -> list[dict[str, Any]]:
         for r in paper[f"table{number}"]["rows"]:
             recomputed = improvement(r["t1"], r["it2"])
             if abs(recomputed - r["improvement_pct"]) > IMPROVEMENT_TOL_PP:
-                out.append({"table": number, "row": r["label_printed"], "t1": r["t1"],
-                            "it2": r["it2"], "printed_pct": r["improvement_pct"],
-                            "recomputed_pct": recomputed})
+                out.append(
+                    {
+                        "table": number,
+                        "row": r["label_printed"],
+                        "t1": r["t1"],
+                        "it2": r["it2"],
+                        "printed_pct": r["improvement_pct"],
+                        "recomputed_pct": recomputed,
+                    }
+                )
     return out
 
 
@@ -64,9 +71,13 @@ def start_point_check(paper: dict[str, Any], our_start: Sequence[float]) -> dict
     reach = robot.active_link_length + robot.passive_link_length
     dist = np.linalg.norm(robot.base_array - start, axis=1)
     ours = [float(v) for v in our_start]
-    return {"start_m": start.tolist(), "our_start_m": ours, "reach_m": reach,
-            "distance_to_base_joints_m": dist.tolist(),
-            "unreachable_chains": [int(i) + 1 for i in np.flatnonzero(dist >= reach)]}
+    return {
+        "start_m": start.tolist(),
+        "our_start_m": ours,
+        "reach_m": reach,
+        "distance_to_base_joints_m": dist.tolist(),
+        "unreachable_chains": [int(i) + 1 for i in np.flatnonzero(dist >= reach)],
+    }
 
 
 def paper_inconsistencies(paper: dict[str, Any], our_start: Sequence[float]
@@ -83,30 +94,51 @@ def paper_inconsistencies(paper: dict[str, Any], our_start: Sequence[float]
     sp = start_point_check(paper, our_start)
     bad = improvement_inconsistencies(paper)
     items = [
-        {"id": "rmse_magnitudes", "title": "RMSE magnitudes and missing units",
-         "detail": f"Tables 5-8 print no units. Read as metres, Table 5's T1 y RMSE of "
-                   f"{t5['y']['t1']} would be {t5['y']['t1'] / side:.1f} times the {side:.2f} m "
-                   f"side of the square; read as radians, Table 6's T1 joint-1 RMSE of {j1} "
-                   f"({math.degrees(j1):.1f} deg) would swing a {link} m active link by about "
-                   f"{j1 * link * 1e3:.0f} mm, again more than the square. We read mm and "
-                   "degrees (an interpretation).",
-         "data": {"square_side_m": side, "table5_t1_y": t5["y"]["t1"],
-                  "table6_t1_joint1": j1, "active_link_length_m": link}},
-        {"id": "improvement_percentages", "title": "Printed improvements vs the printed RMSE",
-         "detail": f"{len(bad)} printed improvement percentages differ from (T1 - IT2) / T1 x 100 "
-                   "applied to the paper's own values by more than "
-                   f"{IMPROVEMENT_TOL_PP} percentage points.", "data": bad},
-        {"id": "table4_K_o2", "title": "Table 4's K_o2",
-         "detail": f"K_o2 = {t4['K_o2']} repeats the digits of K_d3 = {t4['K_d3']} and is two "
-                   f"orders below K_o1 = {t4['K_o1']} and K_o3 = {t4['K_o3']}: probably a "
-                   "copy error.", "data": {"K_o2": t4["K_o2"], "K_d3": t4["K_d3"]}},
-        {"id": "start_point", "title": "Unreachable start point",
-         "detail": "x(0) = y(0) = 0.125 m: on our geometry "
-                   + "; ".join(f"chain {i} cannot reach it (its base joint is "
-                               f"{sp['distance_to_base_joints_m'][i - 1]:.3f} m away, reach "
-                               f"{sp['reach_m']:.3f} m)" for i in sp["unreachable_chains"])
-                   + f"; it is also off the square. We start at rest at {sp['our_start_m']} m.",
-         "data": sp},
+        {
+            "id": "rmse_magnitudes",
+            "title": "RMSE magnitudes and missing units",
+            "detail": f"Tables 5-8 print no units. Read as metres, Table 5's T1 y RMSE of "
+            f"{t5['y']['t1']} would be {t5['y']['t1'] / side:.1f} times the {side:.2f} m "
+            f"side of the square; read as radians, Table 6's T1 joint-1 RMSE of {j1} "
+            f"({math.degrees(j1):.1f} deg) would swing a {link} m active link by about "
+            f"{j1 * link * 1e3:.0f} mm, again more than the square. We read mm and "
+            "degrees (an interpretation).",
+            "data": {
+                "square_side_m": side,
+                "table5_t1_y": t5["y"]["t1"],
+                "table6_t1_joint1": j1,
+                "active_link_length_m": link,
+            },
+        },
+        {
+            "id": "improvement_percentages",
+            "title": "Printed improvements vs the printed RMSE",
+            "detail": f"{len(bad)} printed improvement percentages differ from "
+            "(T1 - IT2) / T1 x 100 applied to the paper's own values by more than "
+            f"{IMPROVEMENT_TOL_PP} percentage points.",
+            "data": bad,
+        },
+        {
+            "id": "table4_K_o2",
+            "title": "Table 4's K_o2",
+            "detail": f"K_o2 = {t4['K_o2']} repeats the digits of K_d3 = {t4['K_d3']} and is two "
+            f"orders below K_o1 = {t4['K_o1']} and K_o3 = {t4['K_o3']}: probably a "
+            "copy error.",
+            "data": {"K_o2": t4["K_o2"], "K_d3": t4["K_d3"]},
+        },
+        {
+            "id": "start_point",
+            "title": "Unreachable start point",
+            "detail": "x(0) = y(0) = 0.125 m: on our geometry "
+            + "; ".join(
+                f"chain {i} cannot reach it (its base joint is "
+                f"{sp['distance_to_base_joints_m'][i - 1]:.3f} m away, reach "
+                f"{sp['reach_m']:.3f} m)"
+                for i in sp["unreachable_chains"]
+            )
+            + f"; it is also off the square. We start at rest at {sp['our_start_m']} m.",
+            "data": sp,
+        },
     ]
     return items + [dict(item) for item in STATIC_INCONSISTENCIES]
 
@@ -114,16 +146,24 @@ def paper_inconsistencies(paper: dict[str, Any], our_start: Sequence[float]
 # --------------------------------------------------------------------------- assumptions
 def _jsonable_fields(obj: Any) -> dict[str, Any]:
     if dataclasses.is_dataclass(obj):
-        return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)
-                if not f.name.startswith("_")}
-    return {k: v for k, v in vars(obj).items() if not k.startswith("_")
-            and isinstance(v, int | float | str | tuple | list | bool)}
+        return {
+            f.name: getattr(obj, f.name)
+            for f in dataclasses.fields(obj)
+            if not f.name.startswith("_")
+        }
+    return {
+        k: v
+        for k, v in vars(obj).items()
+        if not k.startswith("_") and isinstance(v, int | float | str | tuple | list | bool)
+    }
 
 
 def _sets_summary(sets: Sequence[dict[str, float]]) -> dict[str, list[float]]:
-    return {"peaks": [round(t["peak"], 6) for t in sets],
-            "half_widths": [round(t["peak"] - t["left"], 6) for t in sets],
-            "heights": [t["height"] for t in sets]}
+    return {
+        "peaks": [round(t["peak"], 6) for t in sets],
+        "half_widths": [round(t["peak"] - t["left"], 6) for t in sets],
+        "heights": [t["height"] for t in sets],
+    }
 
 
 def _controller_description(name: str) -> dict[str, Any]:

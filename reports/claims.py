@@ -131,15 +131,25 @@ def decide(claim: Claim, tables: dict[str, dict[str, Any]],
     infeasible = [f"{label(c)} case {k}" for c in PAPER_PAIR for k in claim.cases
                   if not (feasible or {}).get((c, k), True)]  # fmt: skip
     verdicts = list(per_item.values())
-    return {"id": claim.id, "statement": claim.statement, "paper_ref": claim.paper_ref,
-            "criterion": claim.criterion, "unit": claim.unit,
-            "holds": all(v is True for v in verdicts),
-            "decidable": all(v is not None for v in verdicts) and not infeasible,
-            "infeasible_runs": infeasible, "per_item": per_item, "numbers": numbers}
+    return {
+        "id": claim.id,
+        "statement": claim.statement,
+        "paper_ref": claim.paper_ref,
+        "criterion": claim.criterion,
+        "unit": claim.unit,
+        "holds": all(v is True for v in verdicts),
+        "decidable": all(v is not None for v in verdicts) and not infeasible,
+        "infeasible_runs": infeasible,
+        "per_item": per_item,
+        "numbers": numbers,
+    }
 
 
-def decide_all(tables: dict[str, dict[str, Any]], inputs: BuildInputs,
-               paper_tables: dict[str, dict[str, Any]] | None) -> list[dict[str, Any]]:
+def decide_all(
+    tables: dict[str, dict[str, Any]],
+    inputs: BuildInputs,
+    paper_tables: dict[str, dict[str, Any]] | None,
+) -> list[dict[str, Any]]:
     """Decide every claim with our tuned gains and, when simulated, the paper's gains."""
     ours = _feasibility(inputs.sims)
     theirs = _feasibility(inputs.paper_sims)
@@ -147,8 +157,14 @@ def decide_all(tables: dict[str, dict[str, Any]], inputs: BuildInputs,
     for claim in CLAIMS:
         verdict = decide(claim, tables, ours)
         other = decide(claim, paper_tables, theirs) if paper_tables is not None else None
-        verdict["with_paper_gains"] = None if other is None else {
-            k: other[k] for k in ("holds", "decidable", "infeasible_runs", "per_item", "numbers")}
+        verdict["with_paper_gains"] = (
+            None
+            if other is None
+            else {
+                k: other[k]
+                for k in ("holds", "decidable", "infeasible_runs", "per_item", "numbers")
+            }
+        )
         out.append(verdict)
     return out
 
@@ -181,12 +197,15 @@ def baseline_findings(rows: Sequence[dict[str, Any]]) -> list[str]:
     out = []
     for r in rows:
         if r["beats_baseline"] is None:
-            out.append(f"Case {r['case']}: {r['controller']} against {r['baseline']} is "
-                       "undecided (an infeasible run).")
+            out.append(
+                f"Case {r['case']}: {r['controller']} against {r['baseline']} is "
+                "undecided (an infeasible run)."
+            )
             continue
         verb = "beats" if r["beats_baseline"] else "does not beat"
-        out.append(f"Case {r['case']}: {r['controller']} {verb} the tuned {r['baseline']} "
-                   f"(Cartesian RMSE {r['rmse']:.4g} mm against {r['rmse_baseline']:.4g} mm"
-                   + (f", ratio {r['ratio']:.3g})." if r["ratio"] is not None else ")."))
+        out.append(
+            f"Case {r['case']}: {r['controller']} {verb} the tuned {r['baseline']} "
+            f"(Cartesian RMSE {r['rmse']:.4g} mm against {r['rmse_baseline']:.4g} mm"
+            + (f", ratio {r['ratio']:.3g})." if r["ratio"] is not None else ").")
+        )
     return out
-

@@ -43,14 +43,25 @@ def torque_table(inputs: BuildInputs) -> dict[str, Any]:
         for key, name, unit in TORQUE_QUANTITIES:
             for j in (1, 2, 3):
                 v = {c: inputs.sim(c, case).metric(f"{key}_{j}") for c in inputs.controllers}
-                rows.append({"case": case, "quantity": name, "key": key, "joint": j,
-                             "unit": unit, **v, "improvement_pct": _pair_improvement(v)})
+                rows.append(
+                    {
+                        "case": case,
+                        "quantity": name,
+                        "key": key,
+                        "joint": j,
+                        "unit": unit,
+                        **v,
+                        "improvement_pct": _pair_improvement(v),
+                    }
+                )
     columns = [col("case", "Case", None), col("quantity", "Quantity", None),
                col("joint", "Joint", None), col("unit", "Unit", None),
                *(col(c, label(c), "see unit") for c in inputs.controllers),
                col("improvement_pct", "Improvement (T1 - IT2) / T1", "%")]  # fmt: skip
-    notes = ["Controller torques only (the Case II disturbance is not included).",
-             "The paper shows torques only as plots (Figs 16 and 21), no numbers."]
+    notes = [
+        "Controller torques only (the Case II disturbance is not included).",
+        "The paper shows torques only as plots (Figs 16 and 21), no numbers.",
+    ]
     return table("torque", "Torque, effort and chattering", columns, rows,
                  paper_ref="Figs 16, 21", notes=notes)  # fmt: skip
 
@@ -76,14 +87,22 @@ def robustness_table(inputs: BuildInputs) -> dict[str, Any]:
     rows = []
     for key in var[inputs.controllers[0]]:
         v = {c: var[c][key] for c in inputs.controllers}
-        rows.append({"quantity": key, "unit": units.get(key, "deg^2"), **v,
-                     "improvement_pct": _pair_improvement(v)})
+        rows.append(
+            {
+                "quantity": key,
+                "unit": units.get(key, "deg^2"),
+                **v,
+                "improvement_pct": _pair_improvement(v),
+            }
+        )
     columns = [col("quantity", "Deviation of", None), col("unit", "Unit", None),
                *(col(c, f"{label(c)} variance", "see unit") for c in inputs.controllers),
                col("improvement_pct", "Improvement (T1 - IT2) / T1", "%")]  # fmt: skip
-    notes = ["Variance over time of the Case II response minus the Case I response of the same "
-             "controller (same gains): the paper's robustness measure, which it describes but "
-             "never reports as a number. A smaller variance = more robust."]
+    notes = [
+        "Variance over time of the Case II response minus the Case I response of the same "
+        "controller (same gains): the paper's robustness measure, which it describes but "
+        "never reports as a number. A smaller variance = more robust."
+    ]
     return table("robustness", "Robustness to the disturbance", columns, rows,
                  paper_ref="Case II text", notes=notes)  # fmt: skip
 
@@ -102,8 +121,14 @@ def tuning_table(inputs: BuildInputs) -> dict[str, Any]:
                col("nfev", "Evaluations", "-"), col("nit", "Iterations", "-"),
                col("n_failed", "Failed evaluations", "-"), col("seed", "Seed", "-"),
                col("wall_time_s", "Wall time", "s")]  # fmt: skip
-    return table("tuning", "Tuning runs", columns, rows, paper_ref=None,
-                 notes=["The paper reports neither its cost value, evaluations nor run time."])
+    return table(
+        "tuning",
+        "Tuning runs",
+        columns,
+        rows,
+        paper_ref=None,
+        notes=["The paper reports neither its cost value, evaluations nor run time."],
+    )
 
 
 def _sources(inputs: BuildInputs) -> list[tuple[str, BuildInputs]]:
@@ -116,14 +141,27 @@ def _sources(inputs: BuildInputs) -> list[tuple[str, BuildInputs]]:
 
 def feasibility_table(inputs: BuildInputs) -> dict[str, Any]:
     """Return whether each simulation stayed feasible (and why not)."""
-    rows = [{"gains": name, "controller": label(c), "case": k,
-             "feasible": bool(source.sim(c, k).record.feasible),
-             "reason": source.sim(c, k).record.reason,
-             "wall_time_s": source.sim(c, k).record.wall_time_s}
-            for name, source in _sources(inputs) for c in source.controllers for k in CASES]
-    columns = [col("gains", "Gains", None), col("controller", "Controller", None),
-               col("case", "Case", None), col("feasible", "Feasible", None),
-               col("reason", "Reason", None), col("wall_time_s", "Wall time", "s")]
+    rows = [
+        {
+            "gains": name,
+            "controller": label(c),
+            "case": k,
+            "feasible": bool(source.sim(c, k).record.feasible),
+            "reason": source.sim(c, k).record.reason,
+            "wall_time_s": source.sim(c, k).record.wall_time_s,
+        }
+        for name, source in _sources(inputs)
+        for c in source.controllers
+        for k in CASES
+    ]
+    columns = [
+        col("gains", "Gains", None),
+        col("controller", "Controller", None),
+        col("case", "Case", None),
+        col("feasible", "Feasible", None),
+        col("reason", "Reason", None),
+        col("wall_time_s", "Wall time", "s"),
+    ]
     return table("feasibility", "Simulations", columns, rows)  # fmt: skip
 
 
@@ -151,13 +189,24 @@ SUMMARY_COLUMNS = [col("rmse_x", "RMSE x", "mm"), col("rmse_y", "RMSE y", "mm"),
 
 def gains_comparison_table(inputs: BuildInputs) -> dict[str, Any]:
     """Return our model under our tuned gains beside our model under the paper's own gains."""
-    rows = [{"gains": name, "controller": label(c), "case": k, **summary(source.sim(c, k))}
-            for name, source in _sources(inputs) for c in source.controllers for k in CASES]
-    columns = [col("gains", "Gains", None), col("controller", "Controller", None),
-               col("case", "Case", None), col("feasible", "Feasible", None), *SUMMARY_COLUMNS]
-    notes = ["'paper' rows: the paper's own tuned gains (its Tables 3-4) simulated on our model, "
-             "without any tuning; they show whether the paper's ranking depends on its gains "
-             "rather than on the type of the fuzzy sets."]
+    rows = [
+        {"gains": name, "controller": label(c), "case": k, **summary(source.sim(c, k))}
+        for name, source in _sources(inputs)
+        for c in source.controllers
+        for k in CASES
+    ]
+    columns = [
+        col("gains", "Gains", None),
+        col("controller", "Controller", None),
+        col("case", "Case", None),
+        col("feasible", "Feasible", None),
+        *SUMMARY_COLUMNS,
+    ]
+    notes = [
+        "'paper' rows: the paper's own tuned gains (its Tables 3-4) simulated on our model, "
+        "without any tuning; they show whether the paper's ranking depends on its gains "
+        "rather than on the type of the fuzzy sets."
+    ]
     if inputs.with_paper_gains() is None:
         notes.append("The paper-gain simulations were not run in this build.")
     return table("gains_comparison", "Our model with our gains and with the paper's gains",
@@ -181,15 +230,21 @@ def baseline_table(inputs: BuildInputs) -> dict[str, Any]:
                              "beats_baseline": bool(a < z) if ok else None,
                              "chattering": ours["chattering"],
                              "chattering_baseline": base["chattering"]})  # fmt: skip
-    columns = [col("case", "Case", None), col("controller", "Controller", None),
-               col("baseline", "Baseline", None), col("rmse", "Controller RMSE", "mm"),
-               col("rmse_baseline", "Baseline RMSE", "mm"),
-               col("ratio", "RMSE ratio, controller / baseline", "-"),
-               col("beats_baseline", "Lower RMSE than the baseline", None),
-               col("chattering", "Controller chattering, largest joint", "N m"),
-               col("chattering_baseline", "Baseline chattering, largest joint", "N m")]
-    notes = ["Each baseline is tuned like the fuzzy controllers: same gain structure, box, "
-             "cost, optimizer, budget and seed, on Case I."]
+    columns = [
+        col("case", "Case", None),
+        col("controller", "Controller", None),
+        col("baseline", "Baseline", None),
+        col("rmse", "Controller RMSE", "mm"),
+        col("rmse_baseline", "Baseline RMSE", "mm"),
+        col("ratio", "RMSE ratio, controller / baseline", "-"),
+        col("beats_baseline", "Lower RMSE than the baseline", None),
+        col("chattering", "Controller chattering, largest joint", "N m"),
+        col("chattering_baseline", "Baseline chattering, largest joint", "N m"),
+    ]
+    notes = [
+        "Each baseline is tuned like the fuzzy controllers: same gain structure, box, "
+        "cost, optimizer, budget and seed, on Case I."
+    ]
     return table("baselines", "Does a fuzzy controller beat a tuned linear PD?", columns, rows,
                  notes=notes)  # fmt: skip
 
@@ -198,6 +253,7 @@ def baseline_table(inputs: BuildInputs) -> dict[str, Any]:
 def surface_slopes(surface: Callable[[Any, Any], Any], h: float = SLOPE_STEP
                    ) -> tuple[float, float]:  # fmt: skip
     """Return (du/dx, du/dy) at the origin of a normalised map by central differences."""
+
     def u(e: float, de: float) -> float:
         return float(np.asarray(surface(np.array([e]), np.array([de])), dtype=float).ravel()[0])
 
@@ -232,11 +288,13 @@ def small_signal_table(paper: dict[str, Any], inputs: BuildInputs,
                col("saturation_error_deg", "Error that saturates the input, 1/K_p", "deg"),
                col("saturation_rate_deg_s", "Rate that saturates the input, 1/K_d", "deg/s"),
                col("max_torque", "Largest torque, K_o", "N m")]  # fmt: skip
-    notes = ["Slopes of the normalised surface at the origin by central differences "
-             f"(step {SLOPE_STEP:g}); near zero error each controller acts as a PD with these "
-             "gains. Table 1 decreases in e, so the slopes are negative; the simulation feeds "
-             "the FLC measured - desired, so the loop stiffness is |K_o K_p dFLC/de|. The "
-             "linear PD's map is -sat(x + y) in the same convention: slopes -1.",
-             "'paper' rows: the paper's Tables 3-4 gains on our controllers."]
+    notes = [
+        "Slopes of the normalised surface at the origin by central differences "
+        f"(step {SLOPE_STEP:g}); near zero error each controller acts as a PD with these "
+        "gains. Table 1 decreases in e, so the slopes are negative; the simulation feeds "
+        "the FLC measured - desired, so the loop stiffness is |K_o K_p dFLC/de|. The "
+        "linear PD's map is -sat(x + y) in the same convention: slopes -1.",
+        "'paper' rows: the paper's Tables 3-4 gains on our controllers.",
+    ]
     return table("small_signal", "Small-signal gains near the origin", columns, rows,
                  notes=notes)  # fmt: skip

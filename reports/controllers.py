@@ -34,6 +34,7 @@ import numpy as np
 
 __all__ = [
     "GAIN_NAMES",
+    "PAPER_PAIR",
     "Controller",
     "CONTROLLERS",
     "controller",
@@ -47,6 +48,8 @@ __all__ = [
 GAIN_NAMES: tuple[str, ...] = (
     "K_p1", "K_p2", "K_p3", "K_d1", "K_d2", "K_d3", "K_o1", "K_o2", "K_o3",
 )  # fmt: skip
+#: The paper compares these two controllers; its improvement is (first - second) / first.
+PAPER_PAIR: tuple[str, str] = ("t1", "it2")
 #: Units of the gains by kind, as the FLC inputs K_p e (e in rad) and K_d de (rad/s) read them.
 GAIN_UNITS: dict[str, str] = {"p": "1/rad", "d": "s/rad", "o": "N m"}
 
@@ -261,6 +264,4 @@ def controller(name: str) -> Controller:
     try:
         return CONTROLLERS[name]
     except KeyError:
-        raise ValueError(
-            f"unknown controller {name!r}; choose from {list(CONTROLLERS)}"
-        ) from None
+        raise ValueError(f"unknown controller {name!r}; choose from {list(CONTROLLERS)}") from None

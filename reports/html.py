@@ -57,7 +57,8 @@ def fmt(value: Any, digits: int = 4) -> str:
 
 #: Columns that hold the paper's numbers as printed: shown exactly, never rounded.
 EXACT_COLUMNS: frozenset[str] = frozenset(
-    {"paper", "paper_t1", "paper_it2", "paper_improvement_printed_pct", "printed_pct"})
+    {"paper", "paper_t1", "paper_it2", "paper_improvement_printed_pct", "printed_pct"}
+)
 
 
 def exact(value: Any) -> str:
@@ -82,8 +83,9 @@ def _cell(value: Any, key: str) -> str:
     return html.escape(exact(value)) if key in EXACT_COLUMNS else esc(value)
 
 
-def html_table(tab: dict[str, Any], *, columns: Sequence[str] | None = None,
-               caption: str | None = None) -> str:
+def html_table(
+    tab: dict[str, Any], *, columns: Sequence[str] | None = None, caption: str | None = None
+) -> str:
     """Render one table of ``results.json`` as HTML (``id="table-<id>"``), notes below.
 
     Parameters
@@ -99,24 +101,33 @@ def html_table(tab: dict[str, Any], *, columns: Sequence[str] | None = None,
     ref = f" (paper: {tab['paper_ref']})" if tab.get("paper_ref") else ""
     cap = caption if caption is not None else f"{tab['title']}{ref}"
     head = "".join(_header(c) for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{_cell(row.get(c['key']), c['key'])}</td>"
-                                    for c in cols) + "</tr>" for row in tab["rows"])
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_cell(row.get(c['key']), c['key'])}</td>" for c in cols) + "</tr>"
+        for row in tab["rows"]
+    )
     notes = "".join(f"<li>{esc(n)}</li>" for n in tab.get("notes", []))
-    return (f"<div class='table-wrap' id='table-{esc(tab['id'])}'>"
-            f"<table><caption>{esc(cap)}</caption><thead><tr>{head}</tr></thead>"
-            f"<tbody>{body}</tbody></table>"
-            + (f"<ul class='notes'>{notes}</ul>" if notes else "") + "</div>")
+    return (
+        f"<div class='table-wrap' id='table-{esc(tab['id'])}'>"
+        f"<table><caption>{esc(cap)}</caption><thead><tr>{head}</tr></thead>"
+        f"<tbody>{body}</tbody></table>"
+        + (f"<ul class='notes'>{notes}</ul>" if notes else "")
+        + "</div>"
+    )
 
 
 def figure_html(build: Path, entry: dict[str, Any]) -> str:
     """Render one figure of the manifest as an embedded (base64) PNG with its caption."""
     data = base64.b64encode((Path(build) / "figures" / entry["file"]).read_bytes()).decode()
-    paper = (f" Paper counterpart: Fig. {esc(entry['paper_figure'])} "
-             f"(“{esc(entry['paper_caption'])}”)." if entry.get("paper_figure")
-             else " No counterpart in the paper.")
-    return (f"<figure id='fig-{esc(entry['id'])}'>"
-            f"<img alt='{esc(entry['id'])}' src=\"data:image/png;base64,{data}\"/>"
-            f"<figcaption>{esc(entry['caption'])}{paper}</figcaption></figure>")
+    paper = (
+        f" Paper counterpart: Fig. {esc(entry['paper_figure'])} (“{esc(entry['paper_caption'])}”)."
+        if entry.get("paper_figure")
+        else " No counterpart in the paper."
+    )
+    return (
+        f"<figure id='fig-{esc(entry['id'])}'>"
+        f"<img alt='{esc(entry['id'])}' src=\"data:image/png;base64,{data}\"/>"
+        f"<figcaption>{esc(entry['caption'])}{paper}</figcaption></figure>"
+    )
 
 
 def figures_html(build: Path, manifest: dict[str, Any], ids: Iterable[str]) -> str:
@@ -129,19 +140,28 @@ def verdict(holds: bool, decidable: bool = True) -> str:
     """Return a coloured verdict badge."""
     if not decidable:
         return "<span class='verdict undecided'>undecided</span>"
-    return ("<span class='verdict holds'>holds</span>" if holds
-            else "<span class='verdict fails'>does not hold</span>")
+    return (
+        "<span class='verdict holds'>holds</span>"
+        if holds
+        else "<span class='verdict fails'>does not hold</span>"
+    )
 
 
 def yes_no(value: bool | None) -> str:
     """Return a yes / no / undecided badge."""
     if value is None:
         return "<span class='verdict undecided'>undecided</span>"
-    return ("<span class='verdict holds'>yes</span>" if value
-            else "<span class='verdict fails'>no</span>")
+    return (
+        "<span class='verdict holds'>yes</span>"
+        if value
+        else "<span class='verdict fails'>no</span>"
+    )
 
 
 def dl(mapping: dict[str, Any]) -> str:
     """Render a mapping as an HTML definition list."""
-    return "<dl>" + "".join(f"<dt>{esc(k)}</dt><dd>{esc(v)}</dd>"
-                            for k, v in mapping.items()) + "</dl>"
+    return (
+        "<dl>"
+        + "".join(f"<dt>{esc(k)}</dt><dd>{esc(v)}</dd>" for k, v in mapping.items())
+        + "</dl>"
+    )

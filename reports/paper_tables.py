@@ -16,12 +16,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from reports.artifacts import BuildInputs
-from reports.controllers import GAIN_NAMES, GAIN_UNITS, controller
+from reports.controllers import GAIN_NAMES, GAIN_UNITS, PAPER_PAIR, controller
 from reports.files import num
 from reports.units import M_TO_MM, RAD_TO_DEG
 
-#: The paper compares these two controllers: improvement = (first - second) / first.
-PAPER_PAIR: tuple[str, str] = ("t1", "it2")
 #: Relative tolerance (of the bound range) within which a tuned gain "sits on a bound".
 BOUND_TOL = 1e-3
 #: Relative tolerance (of the bound range) within which a tuned gain is "near a bound".
@@ -95,8 +93,11 @@ def table2(paper: dict[str, Any], inputs: BuildInputs) -> dict[str, Any]:
         notes.append("Our settings differ from the paper's (a reduced budget such as "
                      "make report QUICK=1, or a changed configuration): the tuned gains are not "
                      "those of the paper's 30 spiders x 30 iterations.")  # fmt: skip
-    columns = [col("parameter", "Parameter", None), col("paper", "Paper", "-"),
-               *(col(f"ours_{c}", f"Ours ({label(c)})", "-") for c in inputs.controllers)]
+    columns = [
+        col("parameter", "Parameter", None),
+        col("paper", "Paper", "-"),
+        *(col(f"ours_{c}", f"Ours ({label(c)})", "-") for c in inputs.controllers),
+    ]
     return table("table2", paper["table2"]["title"], columns, rows, paper_ref="Table 2",
                  notes=notes, reduced_budget=quick)  # fmt: skip
 
@@ -143,15 +144,22 @@ def gains_table(paper: dict[str, Any], inputs: BuildInputs, name: str) -> dict[s
              "symbol_printed": r["symbol_printed"], "unit_ours": GAIN_UNITS[r["key"][2]],
              "paper": r["value"], "ours": ours[r["key"]], "on_bound": on_bound.get(r["key"])}
             for r in printed["rows"]]  # fmt: skip
-    columns = [col("description", "Gain", None), col("symbol", "Symbol", None),
-               col("paper", "Paper", "as printed (none)"), col("ours", "Ours", "see unit_ours"),
-               col("unit_ours", "Our unit", None), col("on_bound", "On search bound", None)]
-    notes = [f"Our gains: {optimizer_label(tune.optimizer)} on Case {tune.case}, cost "
-             f"{tune.cost_name} = {num(tune.cost) * M_TO_MM:.4g} mm, seed {tune.seed}.",
-             "The FLC inputs are K_p e and K_d de with e in rad and de in rad/s, so we read "
-             "K_p in 1/rad, K_d in s/rad and K_o in N m; the paper prints no units.",
-             f"'On search bound': within {BOUND_TOL:g} x (upper - lower) of a bound of "
-             f"{list(tune.bounds)}; 'near': within {NEAR_BOUND_TOL:g} x (upper - lower)."]
+    columns = [
+        col("description", "Gain", None),
+        col("symbol", "Symbol", None),
+        col("paper", "Paper", "as printed (none)"),
+        col("ours", "Ours", "see unit_ours"),
+        col("unit_ours", "Our unit", None),
+        col("on_bound", "On search bound", None),
+    ]
+    notes = [
+        f"Our gains: {optimizer_label(tune.optimizer)} on Case {tune.case}, cost "
+        f"{tune.cost_name} = {num(tune.cost) * M_TO_MM:.4g} mm, seed {tune.seed}.",
+        "The FLC inputs are K_p e and K_d de with e in rad and de in rad/s, so we read "
+        "K_p in 1/rad, K_d in s/rad and K_o in N m; the paper prints no units.",
+        f"'On search bound': within {BOUND_TOL:g} x (upper - lower) of a bound of "
+        f"{list(tune.bounds)}; 'near': within {NEAR_BOUND_TOL:g} x (upper - lower).",
+    ]
     number = key.removeprefix("table")
     return table(key, printed["title"], columns, rows, paper_ref=f"Table {number}",
                  notes=notes, controller=name)  # fmt: skip

@@ -17,8 +17,12 @@ def git_commit(repo: Path = REPO_ROOT) -> str:
     """Return ``git rev-parse HEAD`` of ``repo`` (``"unknown"`` outside a git checkout)."""
     try:
         out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True,
-            timeout=10, check=True,
+            ["git", "rev-parse", "HEAD"],
+            cwd=repo,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
         )
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -29,16 +33,21 @@ def git_dirty(repo: Path = REPO_ROOT) -> bool | None:
     """Return whether tracked files differ from HEAD (None when not a git checkout)."""
     try:
         out = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo,
-            capture_output=True, text=True, timeout=10, check=True,
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=repo,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
         )
     except (OSError, subprocess.SubprocessError):
         return None
     return bool(out.stdout.strip())
 
 
-def package_versions(names: tuple[str, ...] = ("casadi", "numpy", "matplotlib", "nbconvert",
-                                               "jinja2", "it2rrr")) -> dict[str, str]:
+def package_versions(
+    names: tuple[str, ...] = ("casadi", "numpy", "matplotlib", "nbconvert", "jinja2", "it2rrr"),
+) -> dict[str, str]:
     """Return the installed version of each package (``"not installed"`` if absent)."""
     versions = {"python": platform.python_version()}
     for name in names:

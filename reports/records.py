@@ -221,10 +221,17 @@ class TuneRecord:
             )
         try:
             gains = tuple(float(g) for g in validate_gains(data["gains"]))
-            return cls(**{**data, "gains": gains, "made": Made(**data["made"]),
-                          "cost": num(data["cost"]), "gain_names": tuple(data["gain_names"]),
-                          "bounds": tuple(data["bounds"]),
-                          "best_cost_history": tuple(num(c) for c in data["best_cost_history"])})
+            return cls(
+                **{
+                    **data,
+                    "gains": gains,
+                    "made": Made(**data["made"]),
+                    "cost": num(data["cost"]),
+                    "gain_names": tuple(data["gain_names"]),
+                    "bounds": tuple(data["bounds"]),
+                    "best_cost_history": tuple(num(c) for c in data["best_cost_history"]),
+                }
+            )
         except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"{path}: not a valid tuning record: {error}") from None
 
@@ -288,8 +295,14 @@ class SimRecord:
         data = read_json(path)
         _check_schema(data, path, "simulation")
         try:
-            return cls(**{**data, "made": Made(**data["made"]), "gains": tuple(data["gains"]),
-                          "gain_names": tuple(data["gain_names"])})
+            return cls(
+                **{
+                    **data,
+                    "made": Made(**data["made"]),
+                    "gains": tuple(data["gains"]),
+                    "gain_names": tuple(data["gain_names"]),
+                }
+            )
         except (KeyError, TypeError) as error:
             raise ValueError(f"{path}: not a valid simulation record: {error}") from None
 

@@ -52,17 +52,17 @@ REPORT_CORE_SRC := reports/__init__.py reports/cli.py reports/stages/__init__.py
 	reports/controllers.py reports/scenarios.py reports/scenarios.toml reports/files.py \
 	reports/records.py reports/artifacts.py reports/units.py reports/paper_data.json
 REPORT_TABLE_SRC := reports/paper_tables.py reports/comparison_tables.py reports/claims.py \
-	reports/checks.py reports/provenance.py
+	reports/checks.py reports/provenance.py $(wildcard reports/optimizers/*.py)
 
 TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_CORE_SRC) \
 	$(wildcard reports/optimizers/*.py) reports/stages/tune.py
 SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC) reports/stages/simulate.py
-FIGURES_DEPS := reports/stages/figures.py reports/paper_tables.py $(REPORT_CORE_SRC) \
+FIGURES_DEPS := reports/stages/figures.py $(REPORT_CORE_SRC) \
 	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
 TABLES_DEPS := reports/stages/tables.py $(REPORT_TABLE_SRC) $(REPORT_CORE_SRC) \
 	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
 BEYOND_DEPS := reports/stages/beyond.py reports/stages/figures.py reports/paper_tables.py \
-	$(SIM_DEPS)
+	$(wildcard reports/optimizers/*.py) $(SIM_DEPS)
 RENDER_DEPS := reports/stages/render.py reports/html.py reports/narrative.py reports/files.py \
 	reports/__init__.py reports/stages/__init__.py reports/report.ipynb \
 	$(wildcard reports/templates/*)

@@ -203,8 +203,8 @@ def move(
     mrows = np.arange(n - n_f)
     vibf = w[nearest_f] * ef[n_f + mrows, nearest_f]
     am = alpha[n_f:, None]
-    dom_move = xm + am * vibf[:, None] * (x[nearest_f] - xm) + delta[n_f:, None] * (
-        noise[n_f:] - 0.5
+    dom_move = (
+        xm + am * vibf[:, None] * (x[nearest_f] - xm) + delta[n_f:, None] * (noise[n_f:] - 0.5)
     )
     wsum = wm.sum()
     mean = (wm @ xm) / wsum if wsum > 0.0 else xm.mean(axis=0)

@@ -133,8 +133,7 @@ class Evaluator:
             arr = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise TypeError(
-                "a vectorized fun must return an array of real numbers, got "
-                f"{type(value).__name__}"
+                f"a vectorized fun must return an array of real numbers, got {type(value).__name__}"
             ) from exc
         if arr.shape != (n,):
             raise ValueError(

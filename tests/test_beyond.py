@@ -30,9 +30,11 @@ def test_findings_name_the_better_controller_per_cost_and_case():
     lines = findings(SETS, _runs(), 0.05)
     assert len(lines) == 4  # no baseline among SETS
     assert lines["paper_cost_caseI"].startswith(
-        "Tuned with the paper's cost, Case I: T1 has the lower")
+        "Tuned with the paper's cost, Case I: T1 has the lower"
+    )
     assert lines["ripple_cost_caseI"].startswith(
-        "Tuned with the ripple-limited cost, Case I: IT2 has the lower")
+        "Tuned with the ripple-limited cost, Case I: IT2 has the lower"
+    )
 
 
 def test_tables_flag_the_ripple_limit_and_degradation():

@@ -222,7 +222,11 @@ def test_t1_graph_matches_literal_reference(pe, pde, pu, table, k, seed):
 
 @SLOW
 @given(
-    partitions(True), partitions(True), partitions(True), rule_tables, points,
+    partitions(True),
+    partitions(True),
+    partitions(True),
+    rule_tables,
+    points,
     st.integers(0, 2**31),
 )
 def test_it2_graph_matches_brute_force_reference(pe, pde, pu, table, k, seed):

@@ -99,8 +99,10 @@ def test_rule_table_wrong_row_length():
 
 
 def test_rule_table_unknown_label():
-    bad = tuple(tuple("XL" if (r, c) == (2, 3) else x for c, x in enumerate(row))
-                for r, row in enumerate(RULE_TABLE))
+    bad = tuple(
+        tuple("XL" if (r, c) == (2, 3) else x for c, x in enumerate(row))
+        for r, row in enumerate(RULE_TABLE)
+    )
     with pytest.raises(ValueError, match=r"entry \[2\]\[3\].*unknown output label 'XL'"):
         T1Controller(rule_table=bad)
 

@@ -28,8 +28,13 @@ pytestmark = [
 
 def _make(*args: str, timeout: float = 900) -> subprocess.CompletedProcess:
     # -o: use the virtualenv as it is (this test already runs inside it); never reinstall.
-    return subprocess.run(["make", "--no-print-directory", "-o", VENV_STAMP, *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        ["make", "--no-print-directory", "-o", VENV_STAMP, *args],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -48,10 +53,20 @@ def quick_build():
 
 
 def test_make_report_quick_builds_everything(quick_build):
-    for name in ("tune_t1.json", "tune_it2.json", "tune_t1_history.npz", "results.json",
-                 "figures/manifest.json", "index.html",
-                 *(f"sim_{c}_case{k}.{ext}" for c in ("t1", "it2") for k in ("I", "II")
-                   for ext in ("npz", "json"))):
+    for name in (
+        "tune_t1.json",
+        "tune_it2.json",
+        "tune_t1_history.npz",
+        "results.json",
+        "figures/manifest.json",
+        "index.html",
+        *(
+            f"sim_{c}_case{k}.{ext}"
+            for c in ("t1", "it2")
+            for k in ("I", "II")
+            for ext in ("npz", "json")
+        ),
+    ):
         assert (quick_build / name).exists(), name
     results = json.loads((quick_build / "results.json").read_text())
     for key in ("table2", "table3", "table4", "table5", "table6", "table7", "table8"):

@@ -85,18 +85,36 @@ def write_synthetic_build(build: Path, seed: int = 0) -> Path:
             gains[8 if c == "it2" else 0] = BOUNDS[1 if c == "it2" else 0]  # one on a bound
         best = np.sort(rng.uniform(1e-4, 1e-2, 5))[::-1]
         tune = TuneRecord(
-            controller=c, optimizer="sso", gains=tuple(gains.tolist()), gain_names=GAIN_NAMES,
-            cost=float(best[-1]), cost_name="rmse_cartesian", cost_unit="m", case="I",
-            seed=2013, budget=40, bounds=BOUNDS,
+            controller=c,
+            optimizer="sso",
+            gains=tuple(gains.tolist()),
+            gain_names=GAIN_NAMES,
+            cost=float(best[-1]),
+            cost_name="rmse_cartesian",
+            cost_unit="m",
+            case="I",
+            seed=2013,
+            budget=40,
+            bounds=BOUNDS,
             optimizer_settings={"n_spiders": 6, "pf": 0.7, "n_iterations": 4},
-            best_cost_history=tuple(best.tolist()), nfev=40, nit=4, n_failed=1,
-            wall_time_s=1.5, compile_time_s=0.5, rollouts_per_s=40.0,
-            message="iteration budget reached", ripple_limit=1.0, made=made,
+            best_cost_history=tuple(best.tolist()),
+            nfev=40,
+            nit=4,
+            n_failed=1,
+            wall_time_s=1.5,
+            compile_time_s=0.5,
+            rollouts_per_s=40.0,
+            message="iteration budget reached",
+            ripple_limit=1.0,
+            made=made,
         )
         tune.write(tune_path(build, c))
-        np.savez(history_path(tune_path(build, c)), positions=rng.uniform(0.01, 50, (40, 9)),
-                 costs=np.append(rng.uniform(1e-4, 1e-1, 39), np.inf),
-                 iteration=np.repeat(np.arange(5), 8)[:40])
+        np.savez(
+            history_path(tune_path(build, c)),
+            positions=rng.uniform(0.01, 50, (40, 9)),
+            costs=np.append(rng.uniform(1e-4, 1e-1, 39), np.inf),
+            iteration=np.repeat(np.arange(5), 8)[:40],
+        )
         for case in ("I", "II"):
             dist = np.zeros((N_SAMPLES, 3))
             if case == "II":
@@ -104,17 +122,27 @@ def write_synthetic_build(build: Path, seed: int = 0) -> Path:
             a = amplitude[c] * (2.0 if case == "II" else 1.0)
             wobble = np.sin(2 * np.pi * 3 * t)[:, None]
             arrays = {
-                "t": t, "p_desired": p_d, "p": p_d + a * wobble * np.array([1.0, 0.5]),
-                "theta_a_desired": q_d, "theta_a": q_d + 5 * a * wobble * np.ones(3),
+                "t": t,
+                "p_desired": p_d,
+                "p": p_d + a * wobble * np.array([1.0, 0.5]),
+                "theta_a_desired": q_d,
+                "theta_a": q_d + 5 * a * wobble * np.ones(3),
                 "tau": torque[c] * np.cos(4 * t)[:, None] * np.array([1, 2, 3])
                 + rng.normal(0.0, 0.01, (N_SAMPLES, 3)),
                 "disturbance": dist,
             }
             np.savez(sim_path(build, c, case), **arrays)
             record = SimRecord(
-                controller=c, case=case, gains=tuple(gains.tolist()), gain_names=GAIN_NAMES,
-                gains_source=str(tune_path(build, c)), feasible=True, reason=None,
-                wall_time_s=0.05, metrics=_metrics(arrays), made=made,
+                controller=c,
+                case=case,
+                gains=tuple(gains.tolist()),
+                gain_names=GAIN_NAMES,
+                gains_source=str(tune_path(build, c)),
+                feasible=True,
+                reason=None,
+                wall_time_s=0.05,
+                metrics=_metrics(arrays),
+                made=made,
             )
             record.write(sim_path(build, c, case, ".json"))
             if spec.paper_table is None:
@@ -124,10 +152,16 @@ def write_synthetic_build(build: Path, seed: int = 0) -> Path:
             np.savez(paper_sim_path(build, c, case, ".npz"), **arrays)
             bad = c == "it2" and case == "II"
             SimRecord(
-                controller=c, case=case, gains=tuple(paper_gains(c)), gain_names=GAIN_NAMES,
-                gains_source="paper", feasible=not bad,
-                reason="left the workspace at t = 0.2 s" if bad else None, wall_time_s=0.05,
-                metrics=_metrics(arrays), made=made,
+                controller=c,
+                case=case,
+                gains=tuple(paper_gains(c)),
+                gain_names=GAIN_NAMES,
+                gains_source="paper",
+                feasible=not bad,
+                reason="left the workspace at t = 0.2 s" if bad else None,
+                wall_time_s=0.05,
+                metrics=_metrics(arrays),
+                made=made,
             ).write(paper_sim_path(build, c, case))
     return build
 
@@ -194,9 +228,22 @@ def test_figures_fail_cleanly_without_inputs(tmp_path):
 # --------------------------------------------------------------------------- results.json
 def test_results_has_every_table_with_units(results):
     t = results["tables"]
-    for key in ("table2", "table3", "table4", "table5", "table6", "table7", "table8",
-                "torque", "robustness", "small_signal", "tuning", "feasibility",
-                "gains_comparison", "baselines"):
+    for key in (
+        "table2",
+        "table3",
+        "table4",
+        "table5",
+        "table6",
+        "table7",
+        "table8",
+        "torque",
+        "robustness",
+        "small_signal",
+        "tuning",
+        "feasibility",
+        "gains_comparison",
+        "baselines",
+    ):
         assert key in t, key
         assert t[key]["rows"], key
         for column in t[key]["columns"]:
@@ -223,15 +270,16 @@ def test_rmse_values_and_improvements(build, results):
     assert row["key"] == "x" and row["paper_t1"] == 0.1466
     assert row["ours_t1"] == pytest.approx(sim["metrics"]["rmse_x"]["value"] * 1e3)
     assert row["ours_improvement_pct"] == pytest.approx(
-        (row["ours_t1"] - row["ours_it2"]) / row["ours_t1"] * 100)
+        (row["ours_t1"] - row["ours_it2"]) / row["ours_t1"] * 100
+    )
     assert row["paper_improvement_recomputed_pct"] == pytest.approx(
-        (0.1466 - 0.0036) / 0.1466 * 100)
+        (0.1466 - 0.0036) / 0.1466 * 100
+    )
     pd = json.loads((build / "sim_pd_caseI.json").read_text())
     assert row["ours_pd"] == pytest.approx(pd["metrics"]["rmse_x"]["value"] * 1e3)
     assert row["ours_pd_si"] == pytest.approx(pd["metrics"]["rmse_x"]["value"])
     j1 = results["tables"]["table6"]["rows"][0]
-    assert j1["ours_t1"] == pytest.approx(
-        np.degrees(sim["metrics"]["rmse_theta_1"]["value"]))
+    assert j1["ours_t1"] == pytest.approx(np.degrees(sim["metrics"]["rmse_theta_1"]["value"]))
     pd2 = json.loads((build / "sim_pd_caseII.json").read_text())
     j3 = results["tables"]["table8"]["rows"][2]
     assert j3["ours_pd"] == pytest.approx(np.degrees(pd2["metrics"]["rmse_theta_3"]["value"]))
@@ -253,8 +301,14 @@ def test_gains_tables_and_bounds(build, results):
 
 def test_claims_are_decided_with_numbers(results):
     ids = {c["id"] for c in results["claims"]}
-    assert ids == {"rmse_cartesian_caseI", "rmse_joint_caseI", "rmse_cartesian_caseII",
-                   "rmse_joint_caseII", "torque", "robustness"}
+    assert ids == {
+        "rmse_cartesian_caseI",
+        "rmse_joint_caseI",
+        "rmse_cartesian_caseII",
+        "rmse_joint_caseII",
+        "torque",
+        "robustness",
+    }
     assert results["evidence"]["small_signal_gains"]
     for claim in results["claims"]:
         assert isinstance(claim["holds"], bool)
@@ -269,8 +323,12 @@ def test_claims_are_decided_with_numbers(results):
     assert paper["rmse_joint_caseII"]["decidable"] is False
     assert paper["rmse_joint_caseII"]["infeasible_runs"] == ["IT2 case II"]
     assert paper["rmse_joint_caseI"]["decidable"] is True
-    assert set(paper["rmse_joint_caseII"]["numbers"]) == {"theta_1", "theta_2", "theta_3",
-                                                          "combined"}
+    assert set(paper["rmse_joint_caseII"]["numbers"]) == {
+        "theta_1",
+        "theta_2",
+        "theta_3",
+        "combined",
+    }
 
 
 def test_paper_gains_are_compared_and_infeasibility_reported(results):
@@ -294,7 +352,11 @@ def test_baselines_compare_each_fuzzy_controller_with_the_tuned_pd(results):
     assert not results["controllers"]["it2"]["baseline"]
     rows = results["tables"]["baselines"]["rows"]
     assert {(r["controller"], r["case"]) for r in rows} == {
-        ("T1", "I"), ("T1", "II"), ("IT2", "I"), ("IT2", "II")}
+        ("T1", "I"),
+        ("T1", "II"),
+        ("IT2", "I"),
+        ("IT2", "II"),
+    }
     assert {r["baseline"] for r in rows} == {"PD"}
     t5 = {r["key"]: r for r in results["tables"]["table5"]["rows"]}["combined"]
     for r in rows:
@@ -327,8 +389,9 @@ def test_small_signal_gains(results):
     # ours for every controller, the paper's for T1 and IT2; 3 joints each
     assert len(rows) == 2 * 2 * 3 + 3
     slope_e, _ = comparison_tables.surface_slopes(CONTROLLERS["t1"].surface())
-    paper_t1_j1 = next(r for r in rows if r["controller"] == "T1" and r["gains"] == "paper"
-                       and r["joint"] == 1)
+    paper_t1_j1 = next(
+        r for r in rows if r["controller"] == "T1" and r["gains"] == "paper" and r["joint"] == 1
+    )
     assert paper_t1_j1["kp_small_signal"] == pytest.approx(10.021 * 5.423 * slope_e)
     pd = [r for r in rows if r["controller"] == "PD"]
     assert {r["gains"] for r in pd} == {"ours"}
@@ -338,8 +401,15 @@ def test_small_signal_gains(results):
 
 def test_paper_inconsistencies_are_computed(results):
     items = {i["id"]: i for i in results["paper_inconsistencies"]}
-    for key in ("rmse_magnitudes", "improvement_percentages", "S_ab_cos", "table1_sign",
-                "start_point", "sso_weights", "female_repulsion_sign"):
+    for key in (
+        "rmse_magnitudes",
+        "improvement_percentages",
+        "S_ab_cos",
+        "table1_sign",
+        "start_point",
+        "sso_weights",
+        "female_repulsion_sign",
+    ):
         assert key in items
     flagged = {(d["table"], d["row"]) for d in items["improvement_percentages"]["data"]}
     assert (6, "Along Joint I") in flagged  # printed 88.53 %, recomputed 60.8 %
@@ -443,8 +513,9 @@ def test_fmt_and_html_table_escape():
     assert fmt(None) == "—" and fmt(float("nan")) == "—"
     assert fmt(True) == "yes" and fmt(3) == "3"
     assert fmt(0.000123) == "1.230e-04" and fmt(12.3456) == "12.35"
-    tab = paper_tables.table("t", "A <b> title", [paper_tables.col("a", "x<y", "mm")],
-                             [{"a": "<script>"}])
+    tab = paper_tables.table(
+        "t", "A <b> title", [paper_tables.col("a", "x<y", "mm")], [{"a": "<script>"}]
+    )
     out = report_html.html_table(tab)
     assert "<script>" not in out and "&lt;script&gt;" in out and "id='table-t'" in out
 

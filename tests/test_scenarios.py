@@ -18,6 +18,7 @@ SCENARIOS, TUNING = load_config()
 def _cost(result, name="rmse_cartesian", ripple_limit=TUNING.ripple_limit):
     return cost(result, name, ripple_limit=ripple_limit)
 
+
 HAND_PICKED = [30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0]
 
 

@@ -21,8 +21,11 @@ import sso
 from sso.testfunctions import problem
 
 SEEDS = range(20)
-PROBLEMS = [(name, shifted) for name in ("sphere", "rosenbrock", "rastrigin", "ackley")
-            for shifted in (False, True)]
+PROBLEMS = [
+    (name, shifted)
+    for name in ("sphere", "rosenbrock", "rastrigin", "ackley")
+    for shifted in (False, True)
+]
 
 
 def sign_test_p(wins: int, n: int) -> float:
@@ -43,8 +46,7 @@ def runs(name: str, shifted: bool) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = p.bounds[:, 0], p.bounds[:, 1]
     f_sso, f_rs = [], []
     for seed in SEEDS:
-        res = sso.minimize(p, p.bounds, n_spiders=30, n_iterations=30, seed=seed,
-                           vectorized=True)
+        res = sso.minimize(p, p.bounds, n_spiders=30, n_iterations=30, seed=seed, vectorized=True)
         rng = np.random.default_rng([12345, seed])
         samples = lo + rng.random((res.nfev, lo.size)) * (hi - lo)
         f_sso.append(res.fun)
@@ -64,9 +66,19 @@ KNOWN_FAILURES = {("ackley", True)}
 
 @pytest.mark.parametrize(
     ("name", "shifted"),
-    [pytest.param(n, s, marks=pytest.mark.xfail(
-        strict=True, reason="SSO's centre bias: no better than random search on shifted Ackley"))
-     if (n, s) in KNOWN_FAILURES else (n, s) for n, s in PROBLEMS],
+    [
+        pytest.param(
+            n,
+            s,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="SSO's centre bias: no better than random search on shifted Ackley",
+            ),
+        )
+        if (n, s) in KNOWN_FAILURES
+        else (n, s)
+        for n, s in PROBLEMS
+    ],
     ids=[f"{n}-{'shifted' if s else 'centred'}" for n, s in PROBLEMS],
 )
 def test_beats_random_search(name, shifted):

@@ -33,8 +33,9 @@ def test_female_count_definition(n, u):
 @settings(max_examples=25, deadline=None)
 @given(n=st.integers(2, 60), seed=st.integers(0, 2**32 - 1))
 def test_run_uses_the_female_count_drawn_first(n, seed):
-    res = sso.minimize(lambda x: float(x @ x), [(-1.0, 1.0)] * 2, n_spiders=n,
-                       n_iterations=1, seed=seed)
+    res = sso.minimize(
+        lambda x: float(x @ x), [(-1.0, 1.0)] * 2, n_spiders=n, n_iterations=1, seed=seed
+    )
     u = np.random.default_rng(seed).random()
     assert res.n_females == _core.female_count(n, u)
 
@@ -73,8 +74,7 @@ def test_median_equals_numpy(v):
     assert _core.median(v) == np.median(v)
 
 
-@given(arrays(np.float64, st.integers(2, 30), elements=st.floats(0.0, 1.0)),
-       st.integers(1, 29))
+@given(arrays(np.float64, st.integers(2, 30), elements=st.floats(0.0, 1.0)), st.integers(1, 29))
 def test_dominant_males_above_median(w, n_f):
     n_f = min(n_f, w.size - 1)
     dom = _core.dominant_males(w, n_f)
@@ -105,8 +105,7 @@ def test_brood_roulette_frequencies():
     x = np.array([[0.0] * 3, [1.0] * 3, [2.0] * 3])
     w = np.array([0.2, 0.0, 0.6])
     rng = np.random.default_rng(0)
-    picks = np.array([_core.brood(x, w, np.array([0, 1, 2]), rng.random(3))
-                      for _ in range(4000)])
+    picks = np.array([_core.brood(x, w, np.array([0, 1, 2]), rng.random(3)) for _ in range(4000)])
     freq = [(picks == v).mean() for v in (0.0, 1.0, 2.0)]
     assert freq[1] == 0.0
     assert abs(freq[0] - 0.25) < 0.03 and abs(freq[2] - 0.75) < 0.03

@@ -31,8 +31,9 @@ def assert_same_result(a: sso.SSOResult, b: sso.SSOResult) -> None:
         va, vb = getattr(a, f.name), getattr(b, f.name)
         if f.name == "history":
             for g in dataclasses.fields(va):
-                np.testing.assert_array_equal(getattr(va, g.name), getattr(vb, g.name),
-                                              err_msg=g.name, strict=True)
+                np.testing.assert_array_equal(
+                    getattr(va, g.name), getattr(vb, g.name), err_msg=g.name, strict=True
+                )
         elif isinstance(va, np.ndarray):
             np.testing.assert_array_equal(va, vb, err_msg=f.name, strict=True)
         else:
@@ -95,9 +96,15 @@ def test_every_evaluated_point_inside_bounds(seed, lows, widths, boundary):
     hi = lo + np.array(widths[: lo.size])
     # A cost pulling towards a point far outside the box pushes spiders over it.
     target = hi + 10 * (hi - lo)
-    res = sso.minimize(lambda X: np.sum((X - target) ** 2, axis=1), np.stack([lo, hi], 1),
-                       n_spiders=8, n_iterations=8, seed=seed, vectorized=True,
-                       boundary=boundary)
+    res = sso.minimize(
+        lambda X: np.sum((X - target) ** 2, axis=1),
+        np.stack([lo, hi], 1),
+        n_spiders=8,
+        n_iterations=8,
+        seed=seed,
+        vectorized=True,
+        boundary=boundary,
+    )
     assert np.all(res.history.x >= lo) and np.all(res.history.x <= hi)
 
 
@@ -106,8 +113,9 @@ def test_clip_and_reflect_differ_and_reflect_mirrors():
     from sso._minimize import Settings, _Search
 
     s_clip = _Search(Settings(lower=(0.0, 0.0), upper=(1.0, 1.0)), Evaluator(sphere))
-    s_refl = _Search(Settings(lower=(0.0, 0.0), upper=(1.0, 1.0), boundary="reflect"),
-                     Evaluator(sphere))
+    s_refl = _Search(
+        Settings(lower=(0.0, 0.0), upper=(1.0, 1.0), boundary="reflect"), Evaluator(sphere)
+    )
     x = np.array([[1.25, -0.5], [2.5, 0.5]])
     np.testing.assert_allclose(s_clip.into_box(x), [[1.0, 0.0], [1.0, 0.5]])
     np.testing.assert_allclose(s_refl.into_box(x), [[0.75, 0.5], [0.5, 0.5]])
@@ -162,8 +170,13 @@ def test_partial_failures_do_not_stop_the_search():
     assert res.fun < 1.0  # still converges on the valid part
     assert f"{res.n_failed} of {res.nfev} evaluations failed" in res.message
     # The same with the failures inside a vectorized batch (NaN entries).
-    vec = sso.minimize(lambda X: np.array([flaky_nan(x) for x in X]), BOX9, seed=2,
-                       n_iterations=30, vectorized=True)
+    vec = sso.minimize(
+        lambda X: np.array([flaky_nan(x) for x in X]),
+        BOX9,
+        seed=2,
+        n_iterations=30,
+        vectorized=True,
+    )
     assert_same_result(res, dataclasses.replace(vec, message=res.message))
 
 
@@ -225,19 +238,22 @@ def test_resume_after_interruption_equals_uninterrupted(tmp_path, where):
 
     if where == "callback":
         with pytest.raises(InterruptError):
-            sso.minimize(rastrigin, BOX9, vectorized=True, checkpoint=path, callback=stop_cb,
-                         **kwargs)
+            sso.minimize(
+                rastrigin, BOX9, vectorized=True, checkpoint=path, callback=stop_cb, **kwargs
+            )
     else:
         with pytest.raises((InterruptError, KeyboardInterrupt)):
-            sso.minimize(stopping_fun, BOX9, vectorized=True, checkpoint=path,
-                         reraise=True, **kwargs)
+            sso.minimize(
+                stopping_fun, BOX9, vectorized=True, checkpoint=path, reraise=True, **kwargs
+            )
     assert path.exists()
     resumed = sso.minimize(rastrigin, BOX9, vectorized=True, checkpoint=path, **kwargs)
     assert_same_result(full, resumed)
     assert [p.name for p in tmp_path.iterdir()] == ["run.ckpt"]  # no temp file left
     # Starting again on a finished checkpoint returns the result without evaluating.
-    again = sso.minimize(lambda X: pytest.fail("evaluated"), BOX9, vectorized=True,
-                         checkpoint=path, **kwargs)
+    again = sso.minimize(
+        lambda X: pytest.fail("evaluated"), BOX9, vectorized=True, checkpoint=path, **kwargs
+    )
     assert_same_result(full, again)
 
 
@@ -252,8 +268,9 @@ def test_callback_stop_then_resume_and_extend(tmp_path):
         assert r.population.shape == (30, 9) and r.fun <= r.population_fun.min()
         return r.nit == 3
 
-    part = sso.minimize(sphere, BOX9, vectorized=True, seed=9, n_iterations=10,
-                        checkpoint=path, callback=cb)
+    part = sso.minimize(
+        sphere, BOX9, vectorized=True, seed=9, n_iterations=10, checkpoint=path, callback=cb
+    )
     assert seen == [1, 2, 3] and part.nit == 3 and part.status == 3
     five = sso.minimize(sphere, BOX9, vectorized=True, seed=9, n_iterations=5, checkpoint=path)
     assert five.nit == 5
@@ -265,8 +282,7 @@ def test_checkpoint_with_other_settings_is_refused(tmp_path):
     path = tmp_path / "c.pkl"
     sso.minimize(sphere, BOX9, vectorized=True, seed=1, n_iterations=1, checkpoint=path)
     with pytest.raises(ValueError, match="other settings"):
-        sso.minimize(sphere, [(-5.0, 5.0)] * 9, vectorized=True, n_iterations=2,
-                     checkpoint=path)
+        sso.minimize(sphere, [(-5.0, 5.0)] * 9, vectorized=True, n_iterations=2, checkpoint=path)
     (tmp_path / "junk").write_bytes(b"not a pickle")
     with pytest.raises(ValueError, match="checkpoint"):
         sso.minimize(sphere, BOX9, vectorized=True, checkpoint=tmp_path / "junk")
@@ -307,8 +323,9 @@ def test_bad_input_raises_before_any_evaluation(bounds, kwargs, match):
 def test_checkpoint_directory_must_exist(tmp_path):
     calls = []
     with pytest.raises(ValueError, match="does not exist"):
-        sso.minimize(lambda x: calls.append(x) or 0.0, BOX9,
-                     checkpoint=tmp_path / "missing" / "c.pkl")
+        sso.minimize(
+            lambda x: calls.append(x) or 0.0, BOX9, checkpoint=tmp_path / "missing" / "c.pkl"
+        )
     assert calls == []
 
 
@@ -340,8 +357,13 @@ def test_progress_line_on_stderr(capsys):
 
 
 def test_args_are_passed():
-    res = sso.minimize(lambda x, c: float(np.sum((x - c) ** 2)), [(-5, 5)] * 2, args=(1.5,),
-                       seed=0, n_iterations=30)
+    res = sso.minimize(
+        lambda x, c: float(np.sum((x - c) ** 2)),
+        [(-5, 5)] * 2,
+        args=(1.5,),
+        seed=0,
+        n_iterations=30,
+    )
     np.testing.assert_allclose(res.x, [1.5, 1.5], atol=0.3)
 
 
@@ -383,6 +405,11 @@ def test_docstring_examples_and_parameters_documented():
     params = doc.split("Parameters\n    ----------")[1].split("Returns\n")[0]
     for name in inspect.signature(sso.minimize).parameters:
         assert f"\n    {name} :" in params, name
-    for topic in ("Normalised distances", "Minimisation weights", "Repulsion sign",
-                  "Bounds", "Random numbers"):
+    for topic in (
+        "Normalised distances",
+        "Minimisation weights",
+        "Repulsion sign",
+        "Bounds",
+        "Random numbers",
+    ):
         assert topic in doc

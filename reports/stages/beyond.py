@@ -42,9 +42,8 @@ import numpy as np  # noqa: E402
 from model import Robot3RRR  # noqa: E402
 from model.simulation import computed_torque_law  # noqa: E402
 from reports.artifacts import paper_gains, tune_path  # noqa: E402
-from reports.controllers import controller, controller_names  # noqa: E402
+from reports.controllers import PAPER_PAIR, controller, controller_names  # noqa: E402
 from reports.files import write_json_atomic  # noqa: E402
-from reports.paper_tables import PAPER_PAIR  # noqa: E402
 from reports.paper_tables import col as _col  # noqa: E402
 from reports.records import TuneRecord  # noqa: E402
 from reports.scenarios import make_simulator, scenario_simulator  # noqa: E402

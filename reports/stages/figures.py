@@ -27,9 +27,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from reports.artifacts import CASES, BuildInputs, load_build, load_paper_data  # noqa: E402
-from reports.controllers import controller  # noqa: E402
+from reports.controllers import PAPER_PAIR, controller  # noqa: E402
 from reports.files import atomic_write_bytes, write_json_atomic  # noqa: E402
-from reports.paper_tables import PAPER_PAIR  # noqa: E402
 from reports.units import M_TO_MM, RAD_TO_DEG  # noqa: E402
 
 DPI = 110
@@ -81,8 +80,9 @@ def _time(inputs: BuildInputs, controller: str, case: str) -> np.ndarray:
 def _legend(fig: Figure, ax: plt.Axes) -> None:
     handles, labels = ax.get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="outside upper right", ncol=len(labels), fontsize=8,
-                   frameon=False)
+        fig.legend(
+            handles, labels, loc="outside upper right", ncol=len(labels), fontsize=8, frameon=False
+        )
 
 
 def save_png(fig: Figure, path: Path) -> Path:
@@ -122,8 +122,13 @@ def draw_xt(inputs: BuildInputs, case: str) -> Figure:
         ref = inputs.sim(inputs.controllers[0], case).arrays["p_desired"][:, j] * M_TO_MM
         ax.plot(t, ref, label="desired", **DESIRED_STYLE)
         for c in inputs.controllers:
-            ax.plot(_time(inputs, c, case), inputs.sim(c, case).arrays["p"][:, j] * M_TO_MM,
-                    color=_color(c), linewidth=1.0, label=_label(c))
+            ax.plot(
+                _time(inputs, c, case),
+                inputs.sim(c, case).arrays["p"][:, j] * M_TO_MM,
+                color=_color(c),
+                linewidth=1.0,
+                label=_label(c),
+            )
         ax.set_ylabel(f"{name} (mm)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
@@ -152,16 +157,28 @@ def draw_joint_errors(inputs: BuildInputs, case: str) -> Figure:
     )  # fmt: skip
 
 
-def _error_rows(inputs: BuildInputs, case: str, names: Sequence[str],
-                error: Callable[[dict[str, np.ndarray], int], np.ndarray], ylabel: str,
-                title: str, height: float) -> Figure:
+def _error_rows(
+    inputs: BuildInputs,
+    case: str,
+    names: Sequence[str],
+    error: Callable[[dict[str, np.ndarray], int], np.ndarray],
+    ylabel: str,
+    title: str,
+    height: float,
+) -> Figure:
     """One row of axes per error component, both controllers in each, zero line dashed."""
-    fig, axes = plt.subplots(len(names), 1, figsize=(8.0, height), sharex=True,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        len(names), 1, figsize=(8.0, height), sharex=True, layout="constrained"
+    )
     for j, (ax, name) in enumerate(zip(axes, names, strict=True)):
         for c in inputs.controllers:
-            ax.plot(_time(inputs, c, case), error(inputs.sim(c, case).arrays, j),
-                    color=_color(c), linewidth=1.0, label=_label(c))
+            ax.plot(
+                _time(inputs, c, case),
+                error(inputs.sim(c, case).arrays, j),
+                color=_color(c),
+                linewidth=1.0,
+                label=_label(c),
+            )
         ax.axhline(0.0, **DESIRED_STYLE)
         ax.set_ylabel(ylabel.format(name))
         ax.grid(True, alpha=0.3)
@@ -177,12 +194,23 @@ def draw_torques(inputs: BuildInputs, case: str) -> Figure:
     for j, ax in enumerate(axes):
         for c in inputs.controllers:
             a = inputs.sim(c, case).arrays
-            ax.plot(_time(inputs, c, case), a["tau"][:, j], color=_color(c), linewidth=0.8,
-                    label=_label(c))
+            ax.plot(
+                _time(inputs, c, case),
+                a["tau"][:, j],
+                color=_color(c),
+                linewidth=0.8,
+                label=_label(c),
+            )
         dist = inputs.sim(inputs.controllers[0], case).arrays.get("disturbance")
         if dist is not None and np.any(dist[:, j] != 0.0):
-            ax.plot(_time(inputs, inputs.controllers[0], case), dist[:, j], color="0.5",
-                    linestyle=":", linewidth=1.0, label="disturbance")
+            ax.plot(
+                _time(inputs, inputs.controllers[0], case),
+                dist[:, j],
+                color="0.5",
+                linestyle=":",
+                linewidth=1.0,
+                label="disturbance",
+            )
         ax.set_ylabel(f"tau_{j + 1} (N m)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
@@ -203,8 +231,14 @@ def draw_torque_zoom(inputs: BuildInputs, case: str) -> Figure:
         for c in inputs.controllers:
             t = _time(inputs, c, case)
             sel = (t >= lo) & (t <= hi)
-            ax.plot(t[sel], inputs.sim(c, case).arrays["tau"][sel, j], color=_color(c),
-                    linewidth=0.9, drawstyle="steps-post", label=_label(c))
+            ax.plot(
+                t[sel],
+                inputs.sim(c, case).arrays["tau"][sel, j],
+                color=_color(c),
+                linewidth=0.9,
+                drawstyle="steps-post",
+                label=_label(c),
+            )
         ax.set_ylabel(f"tau_{j + 1} (N m)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t (s)")
@@ -253,8 +287,14 @@ def draw_convergence(inputs: BuildInputs) -> Figure:
             ok = np.isfinite(costs) & (costs > 0)
             ax.scatter(it[ok] + offset, costs[ok], s=6, color=_color(c), alpha=0.3, linewidths=0)
         best = np.asarray(tune.best_cost_history, dtype=float) * scale
-        ax.plot(np.arange(len(best)), best, "-o", color=_color(c), markersize=3,
-                label=f"{_label(c)} best so far")
+        ax.plot(
+            np.arange(len(best)),
+            best,
+            "-o",
+            color=_color(c),
+            markersize=3,
+            label=f"{_label(c)} best so far",
+        )
     ax.set_yscale("log")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("optimizer iteration")
@@ -274,8 +314,9 @@ def draw_membership(inputs: BuildInputs) -> Figure:
     from fuzzy.plots import plot_membership_functions
 
     fuzzy = [c for c in inputs.controllers if controller(c).fuzzy is not None]
-    fig, axes = plt.subplots(1, len(fuzzy), figsize=(5.5 * len(fuzzy), 3.8),
-                             layout="constrained", squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(fuzzy), figsize=(5.5 * len(fuzzy), 3.8), layout="constrained", squeeze=False
+    )
     for ax, c in zip(axes[0], fuzzy, strict=True):
         plot_membership_functions(controller(c).fuzzy(), ax=ax)
         ax.set_title(f"{_label(c)} sets (same for e, de and u)")
@@ -302,12 +343,17 @@ def draw_surfaces(inputs: BuildInputs) -> Figure:
         ax.set_zlabel("u (-)")
         ax.set_title("")
         ax.view_init(elev=28, azim=-135)
-        ax.text2D(0.5, 1.02, f"{_label(c)} control surface u(e, de) (normalised)",
-                  transform=ax.transAxes, ha="center", fontsize=11)
+        ax.text2D(
+            0.5,
+            1.02,
+            f"{_label(c)} control surface u(e, de) (normalised)",
+            transform=ax.transAxes,
+            ha="center",
+            fontsize=11,
+        )
     ax = fig.add_subplot(1, n, n)
     first, second = PAPER_PAIR
-    plot_surface_difference(controller(first).surface(), controller(second).surface(), ax=ax,
-                            n=41)
+    plot_surface_difference(controller(first).surface(), controller(second).surface(), ax=ax, n=41)
     ax.set_title("IT2 minus T1 (normalised)")
     return fig
 
@@ -318,48 +364,85 @@ def figure_specs(inputs: BuildInputs) -> list[FigureSpec]:
     scenarios = inputs.made().scenarios()[0]
     period_ms = inputs.made().loop["control_period"] * 1e3
     specs = [
-        FigureSpec("fig10_membership", draw_membership,
-                   "Membership functions NB..PB of the T1 controller and of the IT2 "
-                   "controller (upper and lower functions, footprint of uncertainty shaded); "
-                   "normalised universe [-1, 1], the same sets on e, de and u.", "10"),
-        FigureSpec("control_surfaces", draw_surfaces,
-                   "Control surfaces u(e, de) of every controller on the "
-                   "normalised inputs, and the IT2 minus T1 difference (the paper shows none).",
-                   None),
-        FigureSpec("sso_convergence", draw_convergence,
-                   "Convergence of every tuning: best tuning cost so far per iteration "
-                   "(the cost named on the axis, log scale); dots are every "
-                   "evaluated gain vector (controllers side by side at each iteration). The paper "
-                   "shows no "
-                   "convergence curve.", None),
+        FigureSpec(
+            "fig10_membership",
+            draw_membership,
+            "Membership functions NB..PB of the T1 controller and of the IT2 "
+            "controller (upper and lower functions, footprint of uncertainty shaded); "
+            "normalised universe [-1, 1], the same sets on e, de and u.",
+            "10",
+        ),
+        FigureSpec(
+            "control_surfaces",
+            draw_surfaces,
+            "Control surfaces u(e, de) of every controller on the "
+            "normalised inputs, and the IT2 minus T1 difference (the paper shows none).",
+            None,
+        ),
+        FigureSpec(
+            "sso_convergence",
+            draw_convergence,
+            "Convergence of every tuning: best tuning cost so far per iteration "
+            "(the cost named on the axis, log scale); dots are every "
+            "evaluated gain vector (controllers side by side at each iteration). The paper "
+            "shows no "
+            "convergence curve.",
+            None,
+        ),
     ]
     titles = {
-        "xy": ("x-y path of both controllers against the desired square (black dashed), mm; "
-               "dots mark the start."),
+        "xy": (
+            "x-y path of both controllers against the desired square (black dashed), mm; "
+            "dots mark the start."
+        ),
         "xt": "x(t) and y(t) of both controllers and the desired ones (black dashed), mm vs s.",
         "cart_err": "Cartesian errors e_x, e_y = desired - actual, mm vs s.",
         "joint_err": "Active-joint errors e_theta_i = desired - actual, degrees vs s.",
-        "torque": ("Active-joint torques from the controllers (without the disturbance), "
-                   "N m vs s."),
+        "torque": (
+            "Active-joint torques from the controllers (without the disturbance), N m vs s."
+        ),
     }
-    draws = {"xy": draw_xy, "xt": draw_xt, "cart_err": draw_cartesian_errors,
-             "joint_err": draw_joint_errors, "torque": draw_torques}
+    draws = {
+        "xy": draw_xy,
+        "xt": draw_xt,
+        "cart_err": draw_cartesian_errors,
+        "joint_err": draw_joint_errors,
+        "torque": draw_torques,
+    }
     for case in CASES:
         extra = _disturbance_text(scenarios[case])
         for key, draw in draws.items():
-            specs.append(FigureSpec(
-                f"case{case}_{key}", _bind_case(draw, case),
-                f"Case {case}. {titles[key]}{extra}", PAPER_FIGURES[case][key], case))
-    specs.append(FigureSpec(
-        "caseI_torque_zoom", _bind_case(draw_torque_zoom, "I"),
-        f"Case I. Active-joint torques over {ZOOM_WINDOW_S[0]}-{ZOOM_WINDOW_S[1]} s, held over "
-        f"each {period_ms:g} ms control period, N m vs s: shows any chattering at the sampling "
-        "rate that the full-length plot only shows as a band.", None, "I"))
-    specs.append(FigureSpec(
-        "deviation", draw_deviation,
-        "Effect of the disturbance: Case II minus Case I response of each controller "
-        "(x, y in mm; active joints in degrees) vs s; its variance is the paper's "
-        "robustness measure.", None, "II"))
+            specs.append(
+                FigureSpec(
+                    f"case{case}_{key}",
+                    _bind_case(draw, case),
+                    f"Case {case}. {titles[key]}{extra}",
+                    PAPER_FIGURES[case][key],
+                    case,
+                )
+            )
+    specs.append(
+        FigureSpec(
+            "caseI_torque_zoom",
+            _bind_case(draw_torque_zoom, "I"),
+            f"Case I. Active-joint torques over {ZOOM_WINDOW_S[0]}-{ZOOM_WINDOW_S[1]} s, held over "
+            f"each {period_ms:g} ms control period, N m vs s: shows any chattering at the sampling "
+            "rate that the full-length plot only shows as a band.",
+            None,
+            "I",
+        )
+    )
+    specs.append(
+        FigureSpec(
+            "deviation",
+            draw_deviation,
+            "Effect of the disturbance: Case II minus Case I response of each controller "
+            "(x, y in mm; active joints in degrees) vs s; its variance is the paper's "
+            "robustness measure.",
+            None,
+            "II",
+        )
+    )
     return specs
 
 
@@ -371,8 +454,9 @@ def _disturbance_text(scenario: Any) -> str:
     return f" Disturbance {amplitude:g} sin({omega:g} t) N m on each active joint."
 
 
-def _bind_case(draw: Callable[[BuildInputs, str], Figure], case: str
-               ) -> Callable[[BuildInputs], Figure]:
+def _bind_case(
+    draw: Callable[[BuildInputs, str], Figure], case: str
+) -> Callable[[BuildInputs], Figure]:
     def bound(inputs: BuildInputs) -> Figure:
         return draw(inputs, case)
 
@@ -401,14 +485,16 @@ def build_figures(build: str | Path) -> dict[str, Any]:
     entries = []
     for spec in figure_specs(inputs):
         save_png(spec.draw(inputs), out / f"{spec.id}.png")
-        entries.append({
-            "id": spec.id,
-            "file": f"{spec.id}.png",
-            "caption": spec.caption,
-            "case": spec.case,
-            "paper_figure": spec.paper_figure,
-            "paper_caption": paper.get(spec.paper_figure) if spec.paper_figure else None,
-        })
+        entries.append(
+            {
+                "id": spec.id,
+                "file": f"{spec.id}.png",
+                "caption": spec.caption,
+                "case": spec.case,
+                "paper_figure": spec.paper_figure,
+                "paper_caption": paper.get(spec.paper_figure) if spec.paper_figure else None,
+            }
+        )
     manifest = {
         "figures": entries,
         "colors": {c: _color(c) for c in inputs.controllers},
@@ -426,12 +512,18 @@ def build_figures(build: str | Path) -> dict[str, Any]:
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``it2rrr figures``."""
     parser = subparsers.add_parser(
-        "figures", help="draw the report's figures (PNG) from the tune/simulate outputs",
+        "figures",
+        help="draw the report's figures (PNG) from the tune/simulate outputs",
         description="Draw our versions of the paper's Figs 10, 12-21, SSO convergence, control "
-                    "surfaces and the disturbance deviation into DIR/figures/.",
+        "surfaces and the disturbance deviation into DIR/figures/.",
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), metavar="DIR",
-                        help="build folder (default: reports/build)")
+    parser.add_argument(
+        "--build",
+        type=Path,
+        default=Path("reports/build"),
+        metavar="DIR",
+        help="build folder (default: reports/build)",
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -439,6 +531,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 def run(args: argparse.Namespace) -> int:
     """Run the figures stage; print a one-line summary."""
     manifest = build_figures(args.build)
-    print(f"figures: {len(manifest['figures'])} PNG files in {Path(args.build) / 'figures'} "
-          f"({manifest['wall_time_s']:.1f} s)")
+    print(
+        f"figures: {len(manifest['figures'])} PNG files in {Path(args.build) / 'figures'} "
+        f"({manifest['wall_time_s']:.1f} s)"
+    )
     return 0

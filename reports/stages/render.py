@@ -35,7 +35,8 @@ def execute_notebook(build: Path, notebook: Path = NOTEBOOK) -> Any:
     os.environ[REPORT_DIR_ENV] = str(Path(build).resolve())
     try:
         ExecutePreprocessor(timeout=EXECUTE_TIMEOUT_S, kernel_name="python3").preprocess(
-            nb, {"metadata": {"path": str(Path(build).resolve())}})
+            nb, {"metadata": {"path": str(Path(build).resolve())}}
+        )
     finally:
         if previous is None:
             os.environ.pop(REPORT_DIR_ENV, None)
@@ -48,10 +49,14 @@ def export_html(nb: Any, extra: dict[str, Any]) -> str:
     """Export an executed notebook through the project template (no code, no prompts)."""
     from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(extra_template_basedirs=[str(TEMPLATE.parents[1])],
-                            template_name=TEMPLATE.parent.name, template_file=TEMPLATE.name,
-                            exclude_input=True, exclude_input_prompt=True,
-                            exclude_output_prompt=True)
+    exporter = HTMLExporter(
+        extra_template_basedirs=[str(TEMPLATE.parents[1])],
+        template_name=TEMPLATE.parent.name,
+        template_file=TEMPLATE.name,
+        exclude_input=True,
+        exclude_input_prompt=True,
+        exclude_output_prompt=True,
+    )
     body, _ = exporter.from_notebook_node(nb, resources={"it2rrr": extra})
     return body
 
@@ -72,12 +77,19 @@ def render_report(build: str | Path) -> Path:
     build = Path(build)
     for needed in (build / "results.json", build / "figures" / "manifest.json"):
         if not needed.exists():
-            raise FileNotFoundError(f"{needed} is missing: run `it2rrr tables` / "
-                                    "`it2rrr figures` first (see reports/report.mk)")
+            raise FileNotFoundError(
+                f"{needed} is missing: run `it2rrr tables` / "
+                "`it2rrr figures` first (see reports/report.mk)"
+            )
     start = time.perf_counter()
     nb = execute_notebook(build)
-    body = export_html(nb, {"render_wall_time_s": time.perf_counter() - start,
-                            "rendered_at": time.strftime("%Y-%m-%d %H:%M:%S %Z")})
+    body = export_html(
+        nb,
+        {
+            "render_wall_time_s": time.perf_counter() - start,
+            "rendered_at": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        },
+    )
     out = build / "index.html"
     atomic_write_bytes(out, body.encode("utf-8"))
     return out
@@ -86,12 +98,18 @@ def render_report(build: str | Path) -> Path:
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``it2rrr render``."""
     parser = subparsers.add_parser(
-        "render", help="execute the report notebook and write DIR/index.html",
+        "render",
+        help="execute the report notebook and write DIR/index.html",
         description="Execute reports/report.ipynb on DIR/results.json and DIR/figures and export "
-                    "one self-contained HTML file, DIR/index.html (opens offline).",
+        "one self-contained HTML file, DIR/index.html (opens offline).",
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), metavar="DIR",
-                        help="build folder (default: reports/build)")
+    parser.add_argument(
+        "--build",
+        type=Path,
+        default=Path("reports/build"),
+        metavar="DIR",
+        help="build folder (default: reports/build)",
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -100,6 +118,5 @@ def run(args: argparse.Namespace) -> int:
     """Run the render stage; print a one-line summary."""
     start = time.perf_counter()
     out = render_report(args.build)
-    print(f"render: {out} ({out.stat().st_size / 1e6:.1f} MB, "
-          f"{time.perf_counter() - start:.1f} s)")
+    print(f"render: {out} ({out.stat().st_size / 1e6:.1f} MB, {time.perf_counter() - start:.1f} s)")
     return 0
