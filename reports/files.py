@@ -100,6 +100,13 @@ def num(value: Any) -> float:
         return math.nan
 
 
+def _require(path: Path) -> None:
+    if not path.exists():
+        raise FileNotFoundError(
+            f"{path} is missing: run the stage that writes it first (see reports/report.mk)"
+        )
+
+
 def read_json(path: Path) -> dict[str, Any]:
     """Read a JSON file, with a clear error naming the stage that should have written it.
 
@@ -108,10 +115,7 @@ def read_json(path: Path) -> dict[str, Any]:
     path : Path
         The file.
     """
-    if not path.exists():
-        raise FileNotFoundError(
-            f"{path} is missing: run the stage that writes it first (see reports/report.mk)"
-        )
+    _require(path)
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as error:
@@ -126,9 +130,6 @@ def read_npz(path: Path) -> dict[str, np.ndarray]:
     path : Path
         The file.
     """
-    if not path.exists():
-        raise FileNotFoundError(
-            f"{path} is missing: run the stage that writes it first (see reports/report.mk)"
-        )
+    _require(path)
     with np.load(path, allow_pickle=False) as data:
         return {k: np.asarray(data[k]) for k in data.files}

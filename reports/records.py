@@ -92,8 +92,29 @@ def _check_schema(data: dict[str, Any], path: Path, kind: str) -> None:
         )
 
 
+class _Record:
+    """What every record shares: its JSON file, written atomically, read with its schema."""
+
+    def write(self, path: str | os.PathLike[str]) -> Path:
+        """Write the record as JSON, atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+        """
+        return write_json_atomic(path, self)
+
+    @staticmethod
+    def _load(path: str | os.PathLike[str], kind: str) -> tuple[Path, dict[str, Any]]:
+        path = Path(path)
+        data = read_json(path)
+        _check_schema(data, path, kind)
+        return path, data
+
+
 @dataclass(frozen=True)
-class TuneRecord:
+class TuneRecord(_Record):
     """One tuning, written by ``it2rrr tune`` as ``tune_*.json``.
 
     Parameters
@@ -160,16 +181,6 @@ class TuneRecord:
     made: Made
     schema_version: int = SCHEMA_VERSION
 
-    def write(self, path: str | os.PathLike[str]) -> Path:
-        """Write the record as JSON, atomically.
-
-        Parameters
-        ----------
-        path : path-like
-            Destination.
-        """
-        return write_json_atomic(path, self)
-
     @classmethod
     def given(cls, controller: str, gains: Any, made: Made | None = None) -> TuneRecord:
         """Return a record of gains given by hand, not tuned (optimizer ``"given"``).
@@ -212,9 +223,7 @@ class TuneRecord:
             Naming the file: missing, not JSON, another schema, another controller, or
             invalid gains.
         """
-        path = Path(path)
-        data = read_json(path)
-        _check_schema(data, path, "tuning")
+        path, data = cls._load(path, "tuning")
         if controller is not None and data.get("controller") != controller:
             raise ValueError(
                 f"{path} holds gains of {data.get('controller')!r}, not {controller!r}"
@@ -237,7 +246,7 @@ class TuneRecord:
 
 
 @dataclass(frozen=True)
-class SimRecord:
+class SimRecord(_Record):
     """One closed-loop simulation, written by ``it2rrr simulate`` beside its ``.npz``.
 
     Parameters
@@ -278,22 +287,10 @@ class SimRecord:
     made: Made
     schema_version: int = SCHEMA_VERSION
 
-    def write(self, path: str | os.PathLike[str]) -> Path:
-        """Write the record as JSON, atomically.
-
-        Parameters
-        ----------
-        path : path-like
-            Destination.
-        """
-        return write_json_atomic(path, self)
-
     @classmethod
     def read(cls, path: str | os.PathLike[str]) -> SimRecord:
         """Read a record, checking its schema (a clear ``ValueError`` naming the file)."""
-        path = Path(path)
-        data = read_json(path)
-        _check_schema(data, path, "simulation")
+        path, data = cls._load(path, "simulation")
         try:
             return cls(
                 **{
