@@ -6,23 +6,18 @@
 #   make screenshot        headless-Chromium screenshot of DIR/index.html (installs chromium)
 #
 # Dependency graph (every node a real file, written atomically by its stage, the file
-# written last being the target so that an interrupted stage is simply rerun):
+# written last being the target so that an interrupted stage is simply rerun; the sources
+# each stage imports are listed in its *_DEPS below):
 #
-#   sources of model/ fuzzy/ sso/, reports/scenarios.{py,toml}, reports/stages/tune.py
-#     -> DIR/tune_{t1,it2}.json (+ tune_*_history.npz)
-#   DIR/tune_C.json + model/ fuzzy/ scenarios + reports/stages/simulate.py
-#     -> DIR/sim_C_case{I,II}.json (+ .npz)                   for C in t1, it2
-#   reports/paper_data.json + model/ fuzzy/ scenarios + reports/stages/simulate.py
-#     -> DIR/papergains_C_case{I,II}.json (+ .npz)            the paper's gains, untuned
-#   sims + tunes + reports/stages/{figures,provenance}.py + paper_data.json + fuzzy/
-#     -> DIR/figures/manifest.json (+ *.png)
-#   sims + papergains sims + tunes + manifest + reports/stages/{tables,provenance}.py
-#     + paper_data.json
-#     + fuzzy/ + scenarios + model/parameters.py
-#     -> DIR/results.json
-#   results.json + manifest + reports/report.ipynb + reports/stages/render.py
-#     + reports/templates/*
-#     -> DIR/index.html
+#   sources -> DIR/tune_C.json (+ _history.npz)           for every registered controller C
+#           -> DIR/tune_C_ripple.json, DIR/seeds/tune_C_seedS.json   (beyond the paper)
+#   DIR/tune_C.json -> DIR/sim_C_case{I,II}.json (+ .npz)
+#   reports/paper_data.json -> DIR/papergains_P_case{I,II}.json (+ .npz)  for the paper's P
+#   sims + tunes -> DIR/figures/manifest.json (+ *.png)
+#   sims + papergains sims + tunes + manifest -> DIR/results.json
+#   every tuning -> DIR/beyond.json (+ figures/beyond_*.png)
+#   results.json + manifest + beyond.json + reports/report.ipynb -> DIR/index.html
+#   tunes -> DIR/export/manifest.json (+ C sources; make export)
 #
 # The virtualenv ($(STAMP)) is an order-only prerequisite: it is built when missing, but
 # reinstalling it (pyproject.toml touched) does not by itself retune anything.
@@ -57,12 +52,12 @@ REPORT_TABLE_SRC := reports/paper_tables.py reports/comparison_tables.py reports
 TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_CORE_SRC) \
 	$(wildcard reports/optimizers/*.py) reports/stages/tune.py
 SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC) reports/stages/simulate.py
-FIGURES_DEPS := reports/stages/figures.py $(REPORT_CORE_SRC) \
+FIGURES_DEPS := reports/stages/figures.py reports/plots.py $(REPORT_CORE_SRC) \
 	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
 TABLES_DEPS := reports/stages/tables.py $(REPORT_TABLE_SRC) $(REPORT_CORE_SRC) \
 	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
-BEYOND_DEPS := reports/stages/beyond.py reports/stages/figures.py reports/paper_tables.py \
-	$(wildcard reports/optimizers/*.py) $(SIM_DEPS)
+BEYOND_DEPS := reports/stages/beyond.py reports/beyond_study.py reports/plots.py \
+	reports/paper_tables.py $(wildcard reports/optimizers/*.py) $(SIM_DEPS)
 RENDER_DEPS := reports/stages/render.py reports/html.py reports/narrative.py reports/files.py \
 	reports/__init__.py reports/stages/__init__.py reports/report.ipynb \
 	$(wildcard reports/templates/*)
