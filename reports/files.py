@@ -16,7 +16,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "write_json_atomic", "to_jsonable", "num", "read_json", "read_npz"]
+__all__ = [
+    "atomic_write_bytes",
+    "check_writable",
+    "write_json_atomic",
+    "to_jsonable",
+    "num",
+    "read_json",
+    "read_npz",
+]
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
@@ -100,6 +108,36 @@ def num(value: Any) -> float:
         return math.nan
 
 
+def check_writable(path: str | os.PathLike[str]) -> Path:
+    """Check, before any work, that ``path`` can be written; return it as a Path.
+
+    Parameters
+    ----------
+    path : path-like
+        An output file; its folder is created when missing.
+
+    Raises
+    ------
+    ValueError
+        When ``path`` is a directory, lies under a file, or its folder is not writable.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a file")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ValueError(f"cannot write {path}: {parent} is a file, not a folder")
+            break
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"cannot create the folder of {path}: {error.strerror}") from None
+    if not os.access(path.parent, os.W_OK):
+        raise ValueError(f"cannot write {path}: its folder is not writable")
+    return path
+
+
 def _require(path: Path) -> None:
     if not path.exists():
         raise FileNotFoundError(
@@ -117,9 +155,12 @@ def read_json(path: Path) -> dict[str, Any]:
     """
     _require(path)
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as error:
         raise ValueError(f"{path}: not valid JSON: {error}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object, got a {type(data).__name__}")
+    return data
 
 
 def read_npz(path: Path) -> dict[str, np.ndarray]:

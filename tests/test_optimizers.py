@@ -58,10 +58,16 @@ def run(name, cost=sphere3, budget=137, seed=0, **kw):
 
 
 def assert_same(a: OptimizeResult, b: OptimizeResult) -> None:
-    """Bit-for-bit equality of every field, history included."""
+    """Bit-for-bit equality of every field, history included.
+
+    ``n_evaluated`` counts the evaluations a call made for real, so a resumed run, served
+    part of its evaluations from its checkpoint, has fewer; it is checked to be at most nfev.
+    """
     for f in dataclasses.fields(a):
         va, vb = getattr(a, f.name), getattr(b, f.name)
-        if f.name == "history":
+        if f.name == "n_evaluated":
+            assert 0 <= va <= a.nfev and 0 <= vb <= b.nfev
+        elif f.name == "history":
             for g in dataclasses.fields(va):
                 ha, hb = getattr(va, g.name), getattr(vb, g.name)
                 assert ha.dtype == hb.dtype and np.array_equal(ha, hb), g.name
@@ -274,11 +280,13 @@ def test_interrupted_run_resumes_bit_identical(name, tmp_path):
     resumed = run(name, resumed_cost, checkpoint=path)
     assert_same(resumed, reference)
     assert resumed_cost.rows == 137 - logged  # the logged costs were replayed, not evaluated
+    assert resumed.n_evaluated == 137 - logged and reference.n_evaluated == 137
     assert path.exists() and np.load(path)["x"].shape[0] == 137
 
     again = Interrupting()
-    assert_same(run(name, again, checkpoint=path), reference)  # a finished log: no evaluation
-    assert again.rows == 0
+    replayed = run(name, again, checkpoint=path)
+    assert_same(replayed, reference)  # a finished log: no evaluation
+    assert again.rows == 0 and replayed.n_evaluated == 0
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -172,11 +172,15 @@ def test_cli_bad_arguments_exit_with_usage(args):
 def test_cli_infeasible_run_exits_non_zero(tmp_path):
     # Gains that sit on the chains' singularity: a huge proportional gain with no damping.
     gains = ",".join(["50"] * 3 + ["0"] * 3 + ["1e6"] * 3)
-    done = _cli(
-        "simulate", "--controller", "t1", "--case", "I", "--gains", gains, "--duration", "0.5"
-    )
+    out = tmp_path / "run.npz"
+    args = ("simulate", "--controller", "t1", "--case", "I", "--gains", gains, "--duration", "0.5")
+    done = _cli(*args, "--out", str(out))
     assert done.returncode == 3, done.stdout + done.stderr
     assert "infeasible" in done.stderr
+    assert not out.exists() and not out.with_suffix(".json").exists()  # nothing half-done
+    allowed = _cli(*args, "--out", str(out), "--allow-infeasible")
+    assert allowed.returncode == 0 and out.exists()
+    assert json.loads(out.with_suffix(".json").read_text())["feasible"] is False
 
 
 def test_ripple_limited_cost_penalises_chattering_only():

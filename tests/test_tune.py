@@ -110,3 +110,51 @@ def test_paper_budget_is_an_sso_run_of_the_configured_iterations(tmp_path):
          "--optimizer", "de", "--out", str(out)], capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2 and "--paper-budget" in refused.stderr
+
+
+def _cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "reports.cli", *args], capture_output=True, text=True
+    )
+
+
+def test_unwritable_outputs_are_refused_before_any_work(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    for out in (blocker / "tune.json", tmp_path):
+        done = _cli("tune", "--controller", "pd", "--out", str(out), "--budget", "3")
+        assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+        assert "it2rrr tune: error:" in done.stderr
+    done = _cli("simulate", "--controller", "pd", "--case", "I", "--gains", "1,1,1,1,1,1,1,1,1",
+                "--out", str(blocker / "run.npz"))  # fmt: skip
+    assert done.returncode == 2 and "is a file, not a folder" in done.stderr
+
+
+def test_gains_from_a_file_that_is_not_a_record_is_refused(tmp_path):
+    bad = tmp_path / "tune_pd.json"
+    bad.write_text("[1, 2, 3]")
+    done = _cli("simulate", "--controller", "pd", "--case", "I", "--gains-from", str(bad))
+    assert done.returncode == 2 and "expected a JSON object" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_an_all_infeasible_tuning_writes_nothing_and_exits_3(tmp_path):
+    from reports.scenarios import DEFAULT_CONFIG
+
+    config = tmp_path / "violent.toml"
+    text = DEFAULT_CONFIG.read_text()
+    # Case I with a disturbance no gains in the box can hold: every rollout diverges.
+    config.write_text(text.replace("disturbance_amplitude = 0.0", "disturbance_amplitude = 1e6"))
+    out = tmp_path / "tune_pd.json"
+    done = _cli("tune", "--controller", "pd", "--optimizer", "random", "--budget", "4",
+                "--config", str(config), "--out", str(out), "--no-progress")  # fmt: skip
+    assert done.returncode == 3, done.stderr
+    assert "infeasible" in done.stderr and not out.exists()
+    assert not list(tmp_path.glob(".*checkpoint*"))
+
+
+def test_a_missing_config_is_named_without_a_traceback(tmp_path):
+    done = _cli("simulate", "--controller", "pd", "--case", "I", "--gains", "1,1,1,1,1,1,1,1,1",
+                "--config", str(tmp_path / "absent.toml"))  # fmt: skip
+    assert done.returncode == 2, done.stderr
+    assert "absent.toml" in done.stderr and "Traceback" not in done.stderr

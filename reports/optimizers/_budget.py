@@ -249,5 +249,5 @@ class _Budget:
         )
         return OptimizeResult(
             self.name, _frozen(self.best_point()), self.best_f, self.nfev, nit, n_failed,
-            message, history,
+            message, history, self.n_real,
         )  # fmt: skip

@@ -65,6 +65,9 @@ class OptimizeResult:
         Why the run ended, restarts and failures.
     history : OptimizeHistory
         Every evaluation.
+    n_evaluated : int
+        Evaluations this call made for real: ``nfev`` minus those a resumed run was served
+        from its checkpoint (for rates).
     """
 
     optimizer: str
@@ -75,6 +78,7 @@ class OptimizeResult:
     n_failed: int
     message: str
     history: OptimizeHistory
+    n_evaluated: int
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,8 +5,8 @@ p_desired, theta_a, theta_a_desired, tau, disturbance``; one row per control per
 t = 0; ``tau`` is the controllers' torque, without the disturbance) and, beside it,
 ``FILE.json`` (a :class:`reports.records.SimRecord`: the gains, feasibility, every metric
 with its unit, the loop settings and the scenario configuration). An infeasible
-run prints why and exits with status 3 (``--allow-infeasible`` writes the files and exits 0,
-so the report can show the failure).
+run prints why, writes nothing and exits with status 3 (``--allow-infeasible`` writes the
+files and exits 0, so the report can show the failure).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from reports.controllers import GAIN_NAMES, controller_names, validate_gains
-from reports.files import atomic_write_bytes
+from reports.files import atomic_write_bytes, check_writable
 from reports.records import SimRecord, TuneRecord, made_with
 from reports.scenarios import make_simulator
 
@@ -80,6 +80,9 @@ def format_metrics(metrics: dict[str, tuple[float, str]]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, print the metrics, save the outputs; return the exit status."""
+    if args.out is not None:
+        check_writable(args.out)
+        check_writable(args.out.with_suffix(".json"))
     if args.gains is not None:
         gains, source = args.gains, args.gains_label
     else:
@@ -100,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         print(format_metrics(result.metrics))
     else:
         print(f"infeasible: {result.reason}", file=sys.stderr)
-    if args.out is not None:
+    if args.out is not None and (result.feasible or args.allow_infeasible):
         buffer = io.BytesIO()
         np.savez(buffer, **result.arrays())
         atomic_write_bytes(args.out, buffer.getvalue())

@@ -7,7 +7,8 @@ iterations, whatever they cost (about 1,000 evaluations). ``--quick`` uses the s
 of the scenario file. Each batch of evaluations is one batch of compiled rollouts on two
 threads, and is logged, so an interrupted run resumes where it stopped. Writes ``OUT`` (a
 :class:`reports.records.TuneRecord`) and ``OUT`` with the suffix ``_history.npz`` (every
-evaluated position and its cost).
+evaluated position and its cost). When every rollout is infeasible nothing is written and
+the exit status is 3.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import hashlib
 import io
 import json
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -25,10 +27,11 @@ import numpy as np
 
 from reports.artifacts import history_path
 from reports.controllers import GAIN_NAMES, controller_names
-from reports.files import atomic_write_bytes, to_jsonable
+from reports.files import atomic_write_bytes, check_writable, to_jsonable
 from reports.optimizers import OPTIMIZERS, minimize
 from reports.records import TuneRecord, made_with
 from reports.scenarios import COSTS, cost, make_simulator
+from reports.stages.simulate import EXIT_INFEASIBLE
 
 
 def _count(text: str) -> int:
@@ -97,6 +100,7 @@ def _settings(args: argparse.Namespace, tuning: Any) -> tuple[str, dict[str, Any
 
 def run(args: argparse.Namespace) -> int:
     """Tune, write the results; return the exit status."""
+    check_writable(args.out)
     made = made_with(args.config)
     scenarios, tuning = made.scenarios()
     optimizer, settings, budget = _settings(args, tuning)
@@ -131,6 +135,15 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     wall = time.perf_counter() - start
+    if not math.isfinite(result.fun):
+        # Nothing to record: every gain vector tried left the workspace or diverged.
+        checkpoint.unlink(missing_ok=True)
+        print(
+            f"it2rrr tune: every one of the {result.nfev} rollouts was infeasible; no gains "
+            f"written to {args.out}",
+            file=sys.stderr,
+        )
+        return EXIT_INFEASIBLE
     history = result.history
     buffer = io.BytesIO()
     np.savez(buffer, positions=history.x, costs=history.fun, iteration=history.iteration)
@@ -154,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
         n_failed=int(result.n_failed),
         wall_time_s=wall,
         compile_time_s=compile_time,
-        rollouts_per_s=result.nfev / max(wall - compile_time, 1e-9),
+        rollouts_per_s=result.n_evaluated / max(wall - compile_time, 1e-9),
         message=result.message,
         ripple_limit=tuning.ripple_limit,
         made=made,
@@ -165,4 +178,4 @@ def run(args: argparse.Namespace) -> int:
         f"{COSTS[cost_name]} after {result.nit} iterations, {result.nfev} rollouts "
         f"({result.n_failed} infeasible) in {wall:.1f} s"
     )
-    return 0 if math.isfinite(result.fun) else 1
+    return 0
