@@ -3,12 +3,15 @@
 Time per evaluation of the compiled T1 and IT2 controllers (K = 101) over a batch of
 100,000 inputs (``function.map``, one core), beside the vectorised numpy reference
 (:mod:`fuzzy.reference`, literal 49 rules) and pyit2fls at the same K (on a smaller
-sample, scaled per evaluation). Targets: IT2 <= 3 us, T1 <= 1.5 us per evaluation, and
->= 300x faster than pyit2fls. pyit2fls is optional: skipped with a message if absent.
+sample, scaled per evaluation). Targets per compiled call (``-O3``, see
+:func:`model.codegen.compile_function`): IT2 <= 1.0 us, T1 <= 0.5 us, and >= 300x faster
+than pyit2fls. pyit2fls is optional: skipped with a message if absent.
 
-Every ``min_max`` mode of :mod:`fuzzy.controllers` is timed; the notes print each inlined
-mode's compiled speed-up over ``fmin`` (the line ``... speed-up over fmin (compiled): ...``),
-the figure quoted in :class:`fuzzy.IT2Settings`.
+The graphs have one form of ``min``/``max`` (inline compare-and-mask), so one controller of
+each type is timed. For comparison the table's last
+columns quote the graphs before the division-free Karnik-Mendel scan and the factored
+rule strengths (commit 932a269, same machine and benchmark): their instruction counts
+and compiled times with libm ``fmin`` and with the ``select`` inline form.
 """
 
 from __future__ import annotations
@@ -17,13 +20,20 @@ import time
 
 import numpy as np
 
-from fuzzy import MIN_MAX_MODES, IT2Controller, T1Controller
+from fuzzy import IT2Controller, T1Controller
 from fuzzy import reference as ref
 from model.codegen import compile_function
 
 N_BATCH = 100_000
 N_NUMPY = 20_000
 N_PYIT2FLS = 300
+
+#: Targets per compiled call, us.
+TARGETS = {"T1": 0.5, "IT2": 1.0}
+
+#: The graphs before this version (commit 932a269), measured by this benchmark on the
+#: 2-core machine: (instructions fmin, instructions select, us fmin, us select).
+BEFORE = {"T1": (906, 2530, 1.30, 0.44), "IT2": (2852, 6252, 2.71, 1.12)}
 
 
 def _best(fn, repeat: int = 5) -> float:
@@ -113,22 +123,17 @@ def main() -> None:
         f"{N_PYIT2FLS}); CPU time per evaluation, one core"
     )
     print(
-        f"{'':>4} {'min_max':>10} {'compiled':>10} {'instr':>6} {'compile':>8} "
-        f"{'numpy':>10} {'ratio':>7} {'pyit2fls':>10} {'ratio':>8} {'target':>7}"
+        f"{'':>4} {'compiled':>10} {'target':>8} {'ratio':>6} {'instr':>6} {'compile':>8} "
+        f"{'numpy':>10} {'ratio':>7} {'pyit2fls':>10} {'ratio':>8}   before: instr fmin/select, "
+        "us fmin/select"
     )
     specs = (
-        ("T1", T1Controller, lambda a, b: ref.t1_reference(a, b, t1.settings), run_t1_p, 1.5),
-        (
-            "IT2",
-            IT2Controller,
-            lambda a, b: ref.it2_reference(a, b, it2.settings)[0],
-            run_it2_p,
-            3.0,
-        ),
+        ("T1", T1Controller, lambda a, b: ref.t1_reference(a, b, t1.settings), run_t1_p),
+        ("IT2", IT2Controller, lambda a, b: ref.it2_reference(a, b, it2.settings)[0], run_it2_p),
     )
     args = (e[None, :], de[None, :])
     notes = []
-    for label, cls, numpy_fn, pyit2fls_fn, target in specs:
+    for label, cls, numpy_fn, pyit2fls_fn in specs:
         sub_e, sub_de = e[:N_NUMPY], de[:N_NUMPY]
         t_np = _best(lambda f=numpy_fn, a=sub_e, b=sub_de: f(a, b), 2) / N_NUMPY
         u_np = numpy_fn(sub_e, sub_de)
@@ -137,45 +142,43 @@ def main() -> None:
             start = time.process_time()
             u_p = pyit2fls_fn(e[:N_PYIT2FLS], de[:N_PYIT2FLS])
             t_p = (time.process_time() - start) / N_PYIT2FLS
-        t_fmin = None
-        for mode in MIN_MAX_MODES:
-            ctl = cls(min_max=mode)
-            start = time.perf_counter()
-            mapped = compile_function(ctl.function.map(N_BATCH))
-            build = time.perf_counter() - start
-            mapped(*args)
-            t_c = _best(lambda m=mapped: m(*args)) / N_BATCH
-            if mode == "fmin":
-                t_fmin = t_c
-            else:
-                notes.append(f"{label} {mode}: speed-up over fmin (compiled): {t_fmin / t_c:.1f}x")
-            out = mapped(*args)
-            got = np.asarray(out[0] if isinstance(out, tuple | list) else out).ravel()
-            p_cols = (
-                f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x"
-                if t_p is not None
-                else f"{'-':>10} {'-':>8}"
+        ctl = cls()
+        start = time.perf_counter()
+        mapped = compile_function(ctl.function.map(N_BATCH))
+        build = time.perf_counter() - start
+        mapped(*args)
+        t_c = _best(lambda m=mapped: m(*args), 9) / N_BATCH
+        out = mapped(*args)
+        got = np.asarray(out[0] if isinstance(out, tuple | list) else out).ravel()
+        p_cols = (
+            f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x" if t_p is not None else f"{'-':>10} {'-':>8}"
+        )
+        target = TARGETS[label]
+        verdict = "ok" if t_c * 1e6 <= target else "MISSED"
+        i_f, i_s, t_f, t_s = BEFORE[label]
+        print(
+            f"{label:>4} {t_c * 1e6:>8.3f}us {target:>5.2f} us {t_c * 1e6 / target:>5.2f}x "
+            f"{ctl.function.n_instructions():>6} {build:>7.1f}s {t_np * 1e6:>8.2f}us "
+            f"{t_np / t_c:>6.0f}x {p_cols}   {i_f}/{i_s}, {t_f:.2f}/{t_s:.2f} us {verdict}"
+        )
+        notes.append(
+            f"{label}: {t_c * 1e6:.3f} us per compiled call = {t_c * 1e6 / target:.2f} x the "
+            f"{target} us target ({verdict}); {t_f / (t_c * 1e6):.1f}x faster than the old "
+            f"fmin graph, {t_s / (t_c * 1e6):.1f}x than the old select graph"
+        )
+        notes.append(
+            f"{label}: numpy reference agrees to {np.abs(u_np - got[:N_NUMPY]).max():.1e}"
+            + (
+                f", pyit2fls to {np.abs(u_p - got[:N_PYIT2FLS]).max():.1e}"
+                if u_p is not None
+                else ""
             )
-            verdict = "ok" if t_c * 1e6 <= target else "MISSED"
-            print(
-                f"{label:>4} {mode:>10} {t_c * 1e6:>8.3f}us {ctl.function.n_instructions():>6} "
-                f"{build:>7.1f}s {t_np * 1e6:>8.2f}us {t_np / t_c:>6.0f}x {p_cols} "
-                f"{target:>4} us {verdict}"
-            )
+        )
+        if label == "IT2":
             notes.append(
-                f"{label} {mode}: numpy reference agrees to "
-                f"{np.abs(u_np - got[:N_NUMPY]).max():.1e}"
-                + (
-                    f", pyit2fls to {np.abs(u_p - got[:N_PYIT2FLS]).max():.1e}"
-                    if u_p is not None
-                    else ""
-                )
+                f"IT2: controller share of a 6,000-step rollout with 3 evaluations per step: "
+                f"{3 * 6000 * t_c * 1e3:.1f} ms"
             )
-            if label == "IT2":
-                notes.append(
-                    f"IT2 {mode}: controller share of a 6,000-step rollout with 3 "
-                    f"evaluations per step: {3 * 6000 * t_c * 1e3:.1f} ms"
-                )
     print("compile: wall time of compile_function (0 when cached)")
     for note in notes:
         print(note)

@@ -18,7 +18,6 @@ This package imports neither ``model`` nor ``sso`` nor ``reports``.
 from fuzzy.controllers import (
     DEFAULT_IT2_PARTITION,
     DEFAULT_T1_PARTITION,
-    MIN_MAX_MODES,
     TYPE_REDUCERS,
     IT2Controller,
     IT2Settings,
@@ -36,7 +35,6 @@ __all__ = [
     "RULE_TABLE",
     "LABELS",
     "TYPE_REDUCERS",
-    "MIN_MAX_MODES",
     "Triangle",
     "Partition",
     "IT2Partition",

@@ -36,7 +36,6 @@ __all__ = [
     "T1Controller",
     "IT2Controller",
     "TYPE_REDUCERS",
-    "MIN_MAX_MODES",
     "DEFAULT_T1_PARTITION",
     "DEFAULT_IT2_PARTITION",
 ]
@@ -48,9 +47,6 @@ DEFAULT_T1_PARTITION: Partition = Partition.uniform()
 #: IT2 default sets: upper as the T1 sets, lower half-width 0.2 and height 0.8.
 DEFAULT_IT2_PARTITION: IT2Partition = IT2Partition.uniform()
 
-#: Ways of emitting min/max in the graphs (see :data:`fuzzy.inference.MIN_MAX`).
-MIN_MAX_MODES: tuple[str, ...] = tuple(inference.MIN_MAX)
-
 #: Selectable IT2 type reducers. All are exact; ``closed_form`` is the default.
 TYPE_REDUCERS: tuple[str, ...] = ("closed_form", "km", "ekm", "eiasc")
 
@@ -61,11 +57,6 @@ def _check_points(n_points: Any) -> int:
     if n_points < 2:
         raise ValueError(f"n_points (K) must be at least 2, got {n_points}")
     return int(n_points)
-
-
-def _check_min_max(mode: Any) -> None:
-    if mode not in MIN_MAX_MODES:
-        raise ValueError(f"unknown min_max {mode!r}; choose one of {MIN_MAX_MODES}")
 
 
 def _check_covers(name: str, partition: Partition) -> None:
@@ -104,12 +95,6 @@ class T1Settings:
         Consequent labels, rows = error rate, columns = error (default Table 1).
     n_points : int
         K, the number of output points on [-1, 1] (default 101, MATLAB's default).
-    min_max : {"fmin", "select", "arithmetic"}
-        How ``min``/``max`` are emitted in the CasADi graph; all give bit-identical
-        outputs. ``fmin`` (default): one SX instruction each, the smallest graph and the
-        fastest C compile, but each is a libm call in the compiled code. ``select``
-        (``if_else``) and ``arithmetic`` (``c a + (1 - c) b``) inline in C: faster
-        compiled evaluation for a larger graph, measured in :class:`IT2Settings`.
 
     Raises
     ------
@@ -123,10 +108,8 @@ class T1Settings:
     output: Partition = DEFAULT_T1_PARTITION
     rule_table: tuple[tuple[str, ...], ...] = RULE_TABLE
     n_points: int = 101
-    min_max: str = "fmin"
 
     def __post_init__(self) -> None:
-        _check_min_max(self.min_max)
         for name in ("error", "error_rate", "output"):
             if not isinstance(getattr(self, name), Partition):
                 raise ValueError(f"{name} must be a fuzzy.Partition")
@@ -157,16 +140,6 @@ class IT2Settings:
         Consequent labels, rows = error rate, columns = error (default Table 1).
     n_points : int
         K, the number of output points (default 101).
-    min_max : {"fmin", "select", "arithmetic"}
-        How ``min``/``max`` are emitted in the CasADi graph; all give bit-identical
-        outputs. ``fmin`` (default): one SX instruction each, the smallest graph and the
-        fastest C compile, but each is a libm call in the compiled code. ``select``
-        (``if_else``) and ``arithmetic`` (``c a + (1 - c) b``) inline in C: about 2.5x and
-        1.8x faster compiled evaluation of the IT2 controller (K = 101) for a 2.2x larger
-        graph, as measured by ``make bench`` (``benchmarks/bench_fuzzy.py``, its lines
-        "IT2 select/arithmetic: speed-up over fmin (compiled)" and its ``instr`` column) on
-        a 2-core machine; T1 gains a little more. The gcc compile of a graph that inlines
-        three IT2 controllers takes about 4x and 2x longer.
     type_reducer : {"closed_form", "km", "ekm", "eiasc"}
         Karnik-Mendel implementation in the CasADi graph: ``closed_form`` (default; every
         switch point via prefix sums, branch-free), ``km`` (paper Figure 8, unrolled
@@ -190,12 +163,10 @@ class IT2Settings:
     output: IT2Partition = DEFAULT_IT2_PARTITION
     rule_table: tuple[tuple[str, ...], ...] = RULE_TABLE
     n_points: int = 101
-    min_max: str = "fmin"
     type_reducer: str = "closed_form"
     max_iterations: int | None = None
 
     def __post_init__(self) -> None:
-        _check_min_max(self.min_max)
         for name in ("error", "error_rate", "output"):
             if not isinstance(getattr(self, name), IT2Partition):
                 raise ValueError(f"{name} must be a fuzzy.IT2Partition")
@@ -220,8 +191,15 @@ class IT2Settings:
                 raise ValueError(f"max_iterations must be a positive integer or None, got {m!r}")
 
 
-def _grades_sx(x: ca.SX, partition: Partition, minimum, maximum) -> list[ca.SX]:
-    return [triangle(x, t, minimum, maximum) for t in partition.sets]
+def _strengths(e_s: ca.SX, de_s: ca.SX, error: Partition, rate: Partition, groups):
+    """Firing strength per output label from the saturated inputs."""
+    return inference.rule_strengths(
+        [triangle(e_s, t, inference.minimum, inference.maximum) for t in error.sets],
+        [triangle(de_s, t, inference.minimum, inference.maximum) for t in rate.sets],
+        groups,
+        [(t.left, t.right) for t in error.sets],
+        [(t.left, t.right) for t in rate.sets],
+    )
 
 
 def _max_height(*partitions: Partition) -> float:
@@ -391,13 +369,10 @@ class T1Controller(_Controller):
 
     def _graph(self, e: ca.SX, de: ca.SX) -> tuple[ca.SX, ...]:
         s = self.settings
-        mm = inference.MIN_MAX[s.min_max]
         e_s, de_s = inference.saturate(e), inference.saturate(de)
-        strengths = inference.rule_strengths(
-            _grades_sx(e_s, s.error, *mm), _grades_sx(de_s, s.error_rate, *mm), self._groups, *mm
-        )
+        strengths = _strengths(e_s, de_s, s.error, s.error_rate, self._groups)
         agg = inference.aggregate(
-            strengths, s.output.grades(self.y), _max_height(s.error, s.error_rate), *mm
+            strengths, s.output.grades(self.y), _max_height(s.error, s.error_rate)
         )
         u = inference.centroid(agg, self.y)
         return (inference.nan_guard(u, e_s, de_s),)
@@ -430,23 +405,18 @@ class IT2Controller(_Controller):
 
     def _graph(self, e: ca.SX, de: ca.SX) -> tuple[ca.SX, ...]:
         s = self.settings
-        mm = inference.MIN_MAX[s.min_max]
         e_s, de_s = inference.saturate(e), inference.saturate(de)
         sides = []
         for side in ("upper", "lower"):
             err = getattr(s.error, side + "_partition")
             rate = getattr(s.error_rate, side + "_partition")
             out = getattr(s.output, side + "_partition")
-            strengths = inference.rule_strengths(
-                _grades_sx(e_s, err, *mm), _grades_sx(de_s, rate, *mm), self._groups, *mm
-            )
-            sides.append(
-                inference.aggregate(strengths, out.grades(self.y), _max_height(err, rate), *mm)
-            )
+            strengths = _strengths(e_s, de_s, err, rate, self._groups)
+            sides.append(inference.aggregate(strengths, out.grades(self.y), _max_height(err, rate)))
         upper, lower = sides
         reducer = s.type_reducer
         if reducer == "closed_form":
-            y_l, y_r = inference.km_closed_form(self.y, lower, upper, *mm)
+            y_l, y_r = inference.km_closed_form(self.y, lower, upper)
         elif reducer in ("km", "ekm"):
             n_iter = s.max_iterations if s.max_iterations is not None else s.n_points + 1
             y_l, y_r = inference.km_iterative(

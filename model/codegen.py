@@ -43,9 +43,17 @@ __all__ = [
     "default_build_dir",
     "find_compiler",
     "CompilerError",
+    "DEFAULT_FLAGS",
+    "NATIVE_FLAGS",
 ]
 
+# -O3 alone, measured against -O3 -march=native on the 6,000-step IT2 rollout (2-core Xeon
+# with AVX-512 and FMA): native is ~20% faster only through FMA contraction, which moves
+# positions by ~6e-17 m and torques by ~2e-12 N m; with -ffp-contract=off it is bit-identical
+# to -O3 and no faster. -O3 keeps today's bits and runs on any x86-64. Pass
+# NATIVE_FLAGS to opt in: the resolved CPU target then enters the cache key.
 DEFAULT_FLAGS: tuple[str, ...] = ("-O3",)
+NATIVE_FLAGS: tuple[str, ...] = ("-O3", "-march=native")
 _warned_no_compiler = False
 
 
@@ -92,6 +100,40 @@ def find_compiler() -> tuple[str, str] | None:
         return None
     version = out.stdout.splitlines()[0] if out.stdout else "unknown"
     return path, version
+
+
+@functools.cache
+def _native_target(cc_path: str) -> str | None:
+    """What ``-march=native`` means to this compiler here, or None if it rejects the flag."""
+    try:
+        out = subprocess.run(
+            [cc_path, "-march=native", "-Q", "--help=target"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    for line in out.stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[0] == "-march=":
+            return parts[1]
+    return "unknown"  # accepted, but not gcc's report format (e.g. clang)
+
+
+def _resolve_flags(cc_path: str, flags: tuple[str, ...]) -> tuple[tuple[str, ...], str | None]:
+    """Drop ``-march=native`` where the compiler rejects it; return the flags and the target."""
+    if "-march=native" not in flags:
+        return flags, None
+    target = _native_target(cc_path)
+    if target is None:
+        warnings.warn(
+            f"{cc_path} rejects -march=native: compiling for the generic target",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return tuple(f for f in flags if f != "-march=native"), None
+    return flags, target
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
@@ -142,7 +184,9 @@ def compile_function(
     build_dir : path-like, optional
         Cache folder; default :func:`default_build_dir`.
     flags : sequence of str
-        Optimisation flags passed to the compiler in addition to ``-fPIC -shared``.
+        Optimisation flags passed to the compiler in addition to ``-fPIC -shared``
+        (:data:`DEFAULT_FLAGS`; :data:`NATIVE_FLAGS` for this CPU's instruction set).
+        ``-march=native`` is dropped, with a warning, when the compiler rejects it.
 
     Returns
     -------
@@ -170,10 +214,14 @@ def compile_function(
             _warned_no_compiler = True
         return function
     cc_path, cc_version = compiler
-    flags = tuple(flags)
+    flags, native_target = _resolve_flags(cc_path, tuple(flags))
     source = generate_source(function)
+    # The key covers the flags and, for -march=native, the CPU they resolve to, so a cache
+    # folder shared between machines never hands one CPU's instructions to another.
+    # (An unchanged default-flag key keeps the libraries already in the cache valid.)
+    target = [native_target] if native_target is not None else []
     key = hashlib.sha256(
-        "\0".join([source, cc_path, cc_version, *flags, ca.__version__]).encode()
+        "\0".join([source, cc_path, cc_version, *flags, *target, ca.__version__]).encode()
     ).hexdigest()
     name = function.name()
     folder = Path(build_dir) if build_dir is not None else default_build_dir()
@@ -201,6 +249,7 @@ def compile_function(
             "compiler": cc_path,
             "compiler_version": cc_version,
             "flags": [*flags, "-fPIC", "-shared"],
+            "native_target": native_target,
             "casadi": ca.__version__,
             "inputs": function.name_in(),
             "outputs": function.name_out(),

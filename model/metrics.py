@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tracking_metrics", "METRIC_UNITS"]
+__all__ = ["tracking_metrics", "batch_tracking_metrics", "METRIC_UNITS"]
 
 METRIC_UNITS: dict[str, str] = {
     "rmse_x": "m",
@@ -75,3 +75,82 @@ def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, st
         values[f"chattering_{i + 1}"] = chatter[i]
     values["chattering_max"] = max(values[f"chattering_{i}"] for i in (1, 2, 3))
     return {name: (float(values[name]), unit) for name, unit in METRIC_UNITS.items()}
+
+
+def _time_last(x: np.ndarray) -> np.ndarray:
+    """(n, N, k) -> (n, k, N), C-contiguous: each time series contiguous (no copy if already)."""
+    return np.ascontiguousarray(np.swapaxes(np.asarray(x, dtype=float), 1, 2))
+
+
+def batch_tracking_metrics(
+    t: np.ndarray,
+    p: np.ndarray,
+    p_desired: np.ndarray,
+    theta_a: np.ndarray,
+    theta_a_desired: np.ndarray,
+    tau: np.ndarray,
+    control_period: float,
+) -> dict[str, tuple[np.ndarray, str]]:
+    """Every metric of :data:`METRIC_UNITS` for a batch of rollouts at once.
+
+    The same formulas as :func:`tracking_metrics`, as numpy operations over the whole batch.
+    Every sum over time runs along a contiguous time series, as it does in
+    :func:`tracking_metrics` on a simulator's result (whose arrays are time-contiguous
+    views), so numpy's pairwise summation adds the same numbers in the same order and each
+    value is bit-identical to the per-rollout function.
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (N,)
+        Sample times, s.
+    p : numpy.ndarray, shape (n, N, 2)
+        Measured end-effector positions of the n rollouts, m.
+    p_desired : numpy.ndarray, shape (N, 2)
+        Desired positions (shared by the batch), m.
+    theta_a : numpy.ndarray, shape (n, N, 3)
+        Measured active joint angles, rad.
+    theta_a_desired : numpy.ndarray, shape (N, 3)
+        Desired active joint angles, rad.
+    tau : numpy.ndarray, shape (n, N, 3)
+        Controller torques, N m.
+    control_period : float
+        Sampling period, s.
+
+    Returns
+    -------
+    dict
+        ``name -> (values, unit)`` with ``values`` of shape (n,); NaN or inf where a member's
+        series holds them (no warning is issued).
+    """
+    h = float(control_period)
+    t = np.asarray(t, dtype=float)
+    p, theta, tau = _time_last(p), _time_last(theta_a), _time_last(tau)  # (n, k, N)
+    p_d = _time_last(np.asarray(p_desired, dtype=float)[None])  # (1, 2, N)
+    theta_d = _time_last(np.asarray(theta_a_desired, dtype=float)[None])  # (1, 3, N)
+    with np.errstate(all="ignore"):
+        e_p = p_d - p
+        e_theta = np.angle(np.exp(1j * (theta_d - theta)))
+        norm_e = np.linalg.norm(e_p, axis=1)  # (n, N)
+        rms_p, rms_theta, rms_tau = _rms(e_p, axis=2), _rms(e_theta, axis=2), _rms(tau, axis=2)
+        values: dict[str, np.ndarray] = {
+            "rmse_x": rms_p[:, 0],
+            "rmse_y": rms_p[:, 1],
+            "rmse_cartesian": np.sqrt(np.mean(np.sum(e_p**2, axis=1), axis=1)),
+            "rmse_joint": np.sqrt(np.mean(np.sum(e_theta**2, axis=1), axis=1)),
+            "ise": np.sum(norm_e**2, axis=1) * h,
+            "iae": np.sum(norm_e, axis=1) * h,
+            "itae": np.sum(t * norm_e, axis=1) * h,
+        }
+        peak, effort = np.max(np.abs(tau), axis=2), np.sum(tau**2, axis=2) * h
+        if tau.shape[2] > 1:
+            chatter = _rms(np.diff(tau, axis=2), axis=2)
+        else:
+            chatter = np.zeros(tau.shape[:2])
+    for i in range(3):
+        values[f"rmse_theta_{i + 1}"] = rms_theta[:, i]
+        values[f"tau_rms_{i + 1}"] = rms_tau[:, i]
+        values[f"tau_peak_{i + 1}"] = peak[:, i]
+        values[f"effort_{i + 1}"] = effort[:, i]
+        values[f"chattering_{i + 1}"] = chatter[:, i]
+    values["chattering_max"] = np.max(chatter, axis=1)
+    return {name: (values[name], unit) for name, unit in METRIC_UNITS.items()}

@@ -20,7 +20,11 @@ infeasible: failure is an outcome, not an exception, so one bad member never spo
 
 from __future__ import annotations
 
+import itertools
+import os
+import threading
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -28,7 +32,7 @@ import numpy as np
 
 from model.codegen import compile_function
 from model.integrator import rk4_step
-from model.metrics import tracking_metrics
+from model.metrics import batch_tracking_metrics
 from model.trajectory import WaypointTrajectory
 
 __all__ = [
@@ -37,6 +41,8 @@ __all__ = [
     "ClosedLoopSimulator",
     "build_step",
     "computed_torque_law",
+    "default_workers",
+    "RolloutEvaluationError",
 ]
 
 
@@ -237,6 +243,76 @@ class SimulationResult:
 Disturbance = Callable[[np.ndarray], np.ndarray]
 
 
+class RolloutEvaluationError(RuntimeError):
+    """The compiled rollout returned a non-zero status (CasADi's evaluation failed)."""
+
+
+def default_workers() -> int:
+    """Cores this process may run on (its CPU affinity), the default worker count."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+# Creating CasADi objects (SX/MX/DM, Functions, FunctionBuffers) is not thread-safe:
+# every creation this module does from a possibly concurrent caller happens under this lock.
+# Evaluating a compiled Function through a FunctionBuffer is thread-safe (each buffer has its
+# own work memory) and releases the GIL, so rollouts run in parallel in plain threads.
+_CASADI_LOCK = threading.Lock()
+_EXECUTOR_LOCK = threading.Lock()
+_executor: ThreadPoolExecutor | None = None
+_executor_size = 0
+
+
+def _shared_executor(size: int) -> ThreadPoolExecutor:
+    """A process-wide pool of at least ``size`` idle threads, created on first use.
+
+    Its threads only wait for rollouts and are joined by ``concurrent.futures`` at
+    interpreter exit; a forked child starts without one (see ``_forget_executor``).
+    """
+    global _executor, _executor_size
+    with _EXECUTOR_LOCK:
+        if _executor is None or _executor_size < size:
+            old = _executor
+            _executor = ThreadPoolExecutor(max_workers=size, thread_name_prefix="it2rrr-rollout")
+            _executor_size = size
+            if old is not None:
+                old.shutdown(wait=False)  # lets the rollouts it already runs finish
+        return _executor
+
+
+def _forget_executor() -> None:
+    global _executor, _executor_size, _EXECUTOR_LOCK
+    _executor, _executor_size, _EXECUTOR_LOCK = None, 0, threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_executor)
+
+
+class _Slot:
+    """One FunctionBuffer of the rollout, bound once to arrays it owns.
+
+    The buffer keeps raw pointers, so it only ever points at this slot's arrays (the
+    constant inputs, its ``gains`` and its outputs, one rollout in CasADi's layout: (N, k)
+    row-major is (k, N) column-major): no pointer outlives the array it points into.
+    """
+
+    def __init__(self, function: ca.Function, constants: tuple[np.ndarray, ...], n_gains: int):
+        n_steps = constants[1].shape[0]
+        self.constants = constants
+        self.gains = np.zeros(n_gains)
+        self.p, self.theta, self.tau = (np.empty((n_steps, k)) for k in (2, 3, 3))
+        self.alive = np.empty(n_steps)
+        with _CASADI_LOCK:
+            self.buffer, self.evaluate = function.buffer()
+        for i, array in enumerate((*constants, self.gains)):
+            self.buffer.set_arg(i, memoryview(array))
+        for i, array in enumerate((self.p, self.theta, self.tau, self.alive)):
+            self.buffer.set_res(i, memoryview(array))
+
+
 class ClosedLoopSimulator:
     """A compiled closed-loop rollout of one trajectory under one control law.
 
@@ -319,7 +395,30 @@ class ClosedLoopSimulator:
         rollout = _rollout_function(self.step, self.n_steps, self.n_gains)
         self.function = compile_function(rollout, build_dir=build_dir) if compiled else rollout
         self._x0 = np.array([*trajectory.start, 0.0, 0.0])
-        self._batches: dict[int, ca.Function] = {}
+        self.compiled = self.function is not rollout
+        # The constant inputs in CasADi's layout ((k, N) column-major is (N, k) row-major),
+        # bound once to each evaluation buffer: nothing is tiled or converted per call.
+        self._constants = tuple(
+            np.ascontiguousarray(a, dtype=float)
+            for a in (
+                self._x0,
+                self.theta_desired,
+                self.dtheta_desired,
+                self.desired,
+                self.disturbance,
+            )
+        )
+        self._slots: list[_Slot] = []
+        self._slots_lock = threading.Lock()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_slots"], state["_slots_lock"]  # buffers and locks do not pickle
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._slots, self._slots_lock = [], threading.Lock()
 
     def _check_gains(self, gains: np.ndarray) -> np.ndarray:
         gains = np.asarray(gains, dtype=float)
@@ -332,50 +431,95 @@ class ClosedLoopSimulator:
             )
         if not np.all(np.isfinite(gains)):
             raise ValueError("gains must be finite (got NaN or inf)")
-        return gains
+        return np.ascontiguousarray(gains)
 
     def simulate(self, gains: np.ndarray) -> SimulationResult:
-        """Run one rollout.
+        """Run one rollout (in the calling thread).
 
         Parameters
         ----------
         gains : array_like, shape (n_gains,)
             The control law's gains.
         """
-        return self.simulate_batch(self._check_gains(gains))[0]
+        return self.simulate_batch(self._check_gains(gains), n_threads=1)[0]
 
-    def simulate_batch(self, gains: np.ndarray, n_threads: int = 2) -> list[SimulationResult]:
-        """Run one rollout per gain vector, in parallel threads.
+    def simulate_batch(
+        self, gains: np.ndarray, n_threads: int | None = None
+    ) -> list[SimulationResult]:
+        """Run one rollout per gain vector, spread over worker threads.
+
+        Every rollout is one evaluation of the same compiled Function on its own work
+        memory, so the results are bit-identical to :meth:`simulate` of each row, whatever
+        the worker count or the order in which the workers pick the rows.
 
         Parameters
         ----------
         gains : array_like, shape (n, n_gains)
             One gain vector per row.
-        n_threads : int
-            Threads evaluating the compiled rollouts (the batch is one ``map``).
+        n_threads : int, optional
+            Worker threads (the calling thread is one of them); default
+            :func:`default_workers`, at most n. CasADi's virtual machine (``compiled=False``
+            or no C compiler) always runs in the calling thread alone.
+
+        Raises
+        ------
+        RolloutEvaluationError
+            When CasADi reports a failed evaluation (not an infeasible rollout: those are
+            results with ``feasible=False``).
         """
         gains = self._check_gains(gains)
-        n = gains.shape[0]
-        if n not in self._batches:
-            self._batches[n] = (
-                self.function if n == 1 else self.function.map(n, "thread", n_threads)
-            )
-        out = self._batches[n](
-            np.tile(self._x0[:, None], (1, n)),
-            np.tile(self.theta_desired.T, (1, n)),
-            np.tile(self.dtheta_desired.T, (1, n)),
-            np.tile(self.desired.T, (1, n)),
-            np.tile(self.disturbance.T, (1, n)),
-            gains.T,
-        )
-        p, theta, tau, alive = (np.asarray(o) for o in out)
-        return [
-            self._result(
-                *(a[:, k * self.n_steps : (k + 1) * self.n_steps].T for a in (p, theta, tau)),
-                alive[0, k * self.n_steps : (k + 1) * self.n_steps],
-            )
-            for k in range(n)
-        ]
+        n, n_steps = gains.shape[0], self.n_steps
+        workers = default_workers() if n_threads is None else int(n_threads)
+        if workers < 1:
+            raise ValueError(f"n_threads must be >= 1, got {n_threads!r}")
+        workers = min(workers, n) if self.compiled else 1
+        # Time-contiguous batch arrays, (n, k, N): each member's series is a (N, k) view
+        # with contiguous columns, the layout the metrics sum along.
+        p, theta, tau = (np.empty((n, k, n_steps)) for k in (2, 3, 3))
+        alive = np.empty((n, n_steps))
+        members = itertools.count()  # next() is atomic: workers pick rows as they free up
+        failed = threading.Event()
+
+        def work() -> None:
+            slot = self._checkout_slot()
+            try:
+                while not failed.is_set() and (k := next(members)) < n:
+                    slot.gains[:] = gains[k]
+                    slot.evaluate()
+                    status = slot.buffer.ret()
+                    if status != 0:
+                        failed.set()
+                        raise RolloutEvaluationError(
+                            f"{self.function.name()} failed (CasADi status {status}) on batch "
+                            f"member {k}, gains {gains[k].tolist()}"
+                        )
+                    p[k], theta[k], tau[k] = slot.p.T, slot.theta.T, slot.tau.T
+                    alive[k] = slot.alive
+            finally:
+                self._release_slot(slot)
+
+        if workers == 1:
+            work()
+        else:
+            futures = [_shared_executor(workers - 1).submit(work) for _ in range(workers - 1)]
+            try:
+                work()
+            finally:
+                errors = [f.exception() for f in futures]  # waits for every worker
+            for error in errors:
+                if error is not None:
+                    raise error
+        return self._results(p, theta, tau, alive, workers)
+
+    def _checkout_slot(self) -> _Slot:
+        with self._slots_lock:
+            if self._slots:
+                return self._slots.pop()
+        return _Slot(self.function, self._constants, self.n_gains)
+
+    def _release_slot(self, slot: _Slot) -> None:
+        with self._slots_lock:
+            self._slots.append(slot)
 
     def simulate_stepwise(self, gains: np.ndarray) -> SimulationResult:
         """Slow path for checking: a plain Python loop over the (uncompiled) step Function.
@@ -400,32 +544,63 @@ class ClosedLoopSimulator:
             rows.append((_flat(p), _flat(theta), _flat(tau), float(alive)))
             x = _flat(x_next)
         p, theta, tau, alive = (np.array(c) for c in zip(*rows, strict=True))
-        return self._result(p, theta, tau, alive)
+        return self._results(*(a.T[None] for a in (p, theta, tau)), alive[None])[0]
 
-    def _result(self, p, theta, tau, alive) -> SimulationResult:
-        dead = np.flatnonzero(alive < 0.5)
-        feasible = dead.size == 0 and bool(np.all(np.isfinite(tau)))
-        reason = None
-        if not feasible:
-            k = int(dead[0]) if dead.size else 0
-            reason = (
-                f"stopped at t = {self.t[k]:.4f} s: the end-effector left the workspace, "
-                "came within the singularity margin, or diverged"
+    def _results(self, p, theta, tau, alive, workers: int = 1) -> list[SimulationResult]:
+        """One result per member from time-last batch arrays (n, k, N) and ``alive`` (n, N)."""
+        dead = alive < 0.5
+        feasible = ~dead.any(axis=1) & np.isfinite(tau).all(axis=(1, 2))
+        first_dead = np.where(dead.any(axis=1), np.argmax(dead, axis=1), 0)
+
+        def metrics_of(members: slice) -> dict[str, tuple[np.ndarray, str]]:
+            # Each member's metrics depend on its own rows only: any split is bit-identical.
+            return batch_tracking_metrics(
+                self.t,
+                np.swapaxes(p[members], 1, 2),
+                self.p_desired,
+                np.swapaxes(theta[members], 1, 2),
+                self.theta_desired,
+                np.swapaxes(tau[members], 1, 2),
+                self.settings.control_period,
             )
-        result = SimulationResult(
-            t=self.t,
-            p=p,
-            p_desired=self.p_desired,
-            theta_a=theta,
-            theta_a_desired=self.theta_desired,
-            tau=tau,
-            disturbance=self.disturbance,
-            feasible=feasible,
-            reason=reason,
-        )
-        if feasible:
-            result.metrics.update(tracking_metrics(result, self.settings.control_period))
-        return result
+
+        # numpy releases the GIL in its loops: the metrics of the chunks run in parallel.
+        bounds = np.linspace(0, p.shape[0], max(1, min(workers, p.shape[0])) + 1).astype(int)
+        chunks = [slice(a, b) for a, b in itertools.pairwise(bounds)]
+        if len(chunks) == 1:
+            parts = [metrics_of(chunks[0])]
+        else:
+            futures = [_shared_executor(len(chunks) - 1).submit(metrics_of, c) for c in chunks[1:]]
+            parts = [metrics_of(chunks[0]), *(f.result() for f in futures)]
+        metrics = {
+            name: (np.concatenate([part[name][0] for part in parts]), unit)
+            for name, (_, unit) in parts[0].items()
+        }
+        results = []
+        for k in range(p.shape[0]):
+            reason = None
+            if not feasible[k]:
+                reason = (
+                    f"stopped at t = {self.t[first_dead[k]]:.4f} s: the end-effector left the "
+                    "workspace, came within the singularity margin, or diverged"
+                )
+            result = SimulationResult(
+                t=self.t,
+                p=p[k].T,
+                p_desired=self.p_desired,
+                theta_a=theta[k].T,
+                theta_a_desired=self.theta_desired,
+                tau=tau[k].T,
+                disturbance=self.disturbance,
+                feasible=bool(feasible[k]),
+                reason=reason,
+            )
+            if feasible[k]:
+                result.metrics.update(
+                    {name: (float(v[k]), unit) for name, (v, unit) in metrics.items()}
+                )
+            results.append(result)
+        return results
 
 
 def _flat(value) -> np.ndarray:

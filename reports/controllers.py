@@ -177,9 +177,7 @@ class Controller:
     description : str
         One line for the report.
     law : callable
-        ``law(min_max) -> casadi.Function`` ``(e, de, gains) -> tau``; ``min_max`` is the
-        graph form of min and max (see :class:`fuzzy.T1Settings`), ignored where
-        irrelevant.
+        ``law() -> casadi.Function`` ``(e, de, gains) -> tau``.
     surface : callable
         ``surface() -> u(x, y)``: the controller's normalised map of the scaled inputs
         ``x = K_p (measured - desired)``, ``y = K_d (rate)`` to ``u`` in [-1, 1], in Table
@@ -200,7 +198,7 @@ class Controller:
     label: str
     color: str
     description: str
-    law: Callable[[str], ca.Function]
+    law: Callable[[], ca.Function]
     surface: Callable[[], Callable[[Any, Any], Any]]
     fuzzy: Callable[[], Any] | None = None
     paper_table: str | None = None
@@ -208,16 +206,16 @@ class Controller:
     gain_names: tuple[str, ...] = GAIN_NAMES
 
 
-def _t1(min_max: str = "fmin") -> Any:
+def _t1() -> Any:
     from fuzzy import T1Controller
 
-    return T1Controller(min_max=min_max)
+    return T1Controller()
 
 
-def _it2(min_max: str = "fmin") -> Any:
+def _it2() -> Any:
     from fuzzy import IT2Controller
 
-    return IT2Controller(min_max=min_max)
+    return IT2Controller()
 
 
 #: Every controller, in report order. One entry per controller; see the module docstring.
@@ -225,19 +223,19 @@ CONTROLLERS: dict[str, Controller] = {
     "t1": Controller(
         name="t1", label="T1", color="#1f77b4",
         description="PD-like Type-1 Mamdani fuzzy controller (the paper's Table 1 rules)",
-        law=lambda min_max="fmin": fuzzy_control_law(_t1(min_max)),
+        law=lambda: fuzzy_control_law(_t1()),
         surface=_t1, fuzzy=_t1, paper_table="table3",
     ),
     "it2": Controller(
         name="it2", label="IT2", color="#d62728",
         description="PD-like interval Type-2 Mamdani fuzzy controller, Karnik-Mendel",
-        law=lambda min_max="fmin": fuzzy_control_law(_it2(min_max)),
+        law=lambda: fuzzy_control_law(_it2()),
         surface=_it2, fuzzy=_it2, paper_table="table4",
     ),
     "pd": Controller(
         name="pd", label="PD", color="#2ca02c",
         description="linear PD with the same 9 gains, tau = K_o sat(K_p e + K_d de)",
-        law=lambda min_max="fmin": pd_control_law(),
+        law=pd_control_law,
         surface=lambda: _pd_surface, baseline=True,
     ),
 }  # fmt: skip

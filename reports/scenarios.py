@@ -242,7 +242,6 @@ def make_simulator(
     robot: Robot3RRR | None = None,
     duration: float | None = None,
     compiled: bool = True,
-    min_max: str = "fmin",
     law: ca.Function | None = None,
 ) -> ClosedLoopSimulator:
     """A compiled closed-loop simulator of the registered controller ``kind`` on ``scenario``.
@@ -259,15 +258,12 @@ def make_simulator(
         Simulate only the first ``duration`` seconds (default: the whole trajectory).
     compiled : bool
         Generate and compile C (default) or use CasADi's virtual machine.
-    min_max : str
-        Graph form of min and max (see :class:`fuzzy.T1Settings`; bit-identical results
-        either way, ``"select"`` compiles slower and runs faster: it pays over a tuning).
     law : casadi.Function, optional
         Use this control law instead of the registered one (e.g. a fuzzy law with
         another error sign, :func:`reports.controllers.fuzzy_control_law`).
     """
     if law is None:
-        law = controller(kind).law(min_max)
+        law = controller(kind).law()
     return scenario_simulator(law, scenario, robot=robot, duration=duration, compiled=compiled)
 
 

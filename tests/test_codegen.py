@@ -57,3 +57,28 @@ def test_compiler_failure_is_reported(tmp_path):
 def test_rejects_non_function():
     with pytest.raises(TypeError, match="casadi.Function"):
         codegen.compile_function("not a function")
+
+
+def test_flags_are_in_the_manifest_and_the_key(tmp_path):
+    import json
+
+    codegen.compile_function(_poly(), build_dir=tmp_path)
+    codegen.compile_function(_poly(), build_dir=tmp_path, flags=("-O2",))
+    manifests = [json.loads((f / "manifest.json").read_text()) for f in tmp_path.iterdir()]
+    assert len(manifests) == 2, "other flags, other cache entry"
+    flags = sorted(m["flags"][0] for m in manifests)
+    assert flags == ["-O2", "-O3"] and all("-fPIC" in m["flags"] for m in manifests)
+    assert all(m["native_target"] is None for m in manifests)
+
+
+def test_native_flags_record_the_target_or_fall_back(tmp_path):
+    import json
+
+    g = codegen.compile_function(_poly(), build_dir=tmp_path, flags=codegen.NATIVE_FLAGS)
+    (folder,) = list(tmp_path.iterdir())
+    manifest = json.loads((folder / "manifest.json").read_text())
+    if manifest["native_target"] is not None:
+        assert "-march=native" in manifest["flags"]
+    else:
+        assert "-march=native" not in manifest["flags"]
+    np.testing.assert_allclose(np.asarray(g([0.5, 0.2])), np.asarray(_poly()([0.5, 0.2])))

@@ -150,20 +150,8 @@ def test_map_and_embedding_in_a_larger_sx_graph():
         assert float(g([a, b, c])) == pytest.approx(want, abs=1e-15)
 
 
-@pytest.mark.parametrize("mode", ["select", "arithmetic"])
-def test_min_max_modes_are_bit_identical(mode):
-    e, de = _sample(21, 400)
-    e[:3], de[:3] = [0.0, 2.0, -1.0], [0.0, 0.5, 1.0]
-    for cls, base in ((T1Controller, T1), (IT2Controller, IT2)):
-        c = cls(min_max=mode)
-        assert c.function.n_instructions() > base.function.n_instructions()  # really different
-        for got, want in zip(c.evaluate(e, de), base.evaluate(e, de), strict=True):
-            assert np.array_equal(got, want)
-        assert np.isnan(float(c.pd_function(np.nan, 0.0, 1.0, 1.0, 1.0)))
-
-
 def test_pickle_and_from_settings_round_trip():
-    c = IT2Controller(n_points=51, type_reducer="eiasc", min_max="select")
+    c = IT2Controller(n_points=51, type_reducer="eiasc")
     d = pickle.loads(pickle.dumps(c))
     assert d.settings == c.settings and type(d) is IT2Controller
     assert it2(0.3, -0.4, d) == it2(0.3, -0.4, c)
@@ -173,9 +161,11 @@ def test_pickle_and_from_settings_round_trip():
 
 
 def test_graph_sizes_are_small():
-    # The closed loop inlines three controllers per step: keep the graphs compact.
-    assert T1.function.n_instructions() < 1500
-    assert IT2.function.n_instructions() < 4000
+    # The closed loop inlines three controllers per step: keep the graphs compact. (The
+    # inline min/max take 5 instructions each; the bounds are below the old inline graphs,
+    # 2530 and 6252 instructions.)
+    assert T1.function.n_instructions() < 2400
+    assert IT2.function.n_instructions() < 5500
 
 
 # ---- against the literal numpy reference, with random (asymmetric) sets and tables ----

@@ -35,8 +35,8 @@ def _eval(f, n, *args):
 
 @pytest.mark.parametrize(
     "controller",
-    [T1, IT2, IT2Controller(min_max="select")],
-    ids=["t1", "it2", "it2_select"],
+    [T1, IT2, IT2Controller(n_points=51)],
+    ids=["t1", "it2", "it2_k51"],
 )
 def test_compiled_c_equals_vm(controller):
     e, de = _inputs(0)
@@ -46,8 +46,8 @@ def test_compiled_c_equals_vm(controller):
     cc = _eval(compiled, n, e, de)
     for a, b in zip(vm, cc, strict=True):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
-    # Every min_max mode matches the default controller.
-    for a, b in zip((IT2 if len(vm) == 3 else T1).evaluate(e, de), cc, strict=True):
+    # The compiled C matches the controller's own numpy evaluation.
+    for a, b in zip(controller.evaluate(e, de), cc, strict=True):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
     nan = compiled(np.nan, 0.2)
     assert np.isnan(float(nan if not isinstance(nan, tuple) else nan[0]))

@@ -163,11 +163,12 @@ def test_unknown_type_reducer_and_bad_iterations():
         IT2Controller(type_reducer="km", max_iterations=0)
 
 
-def test_unknown_min_max():
-    with pytest.raises(ValueError, match="unknown min_max 'fast'"):
+def test_unknown_settings_are_refused():
+    # min and max have one (inline) form: the former min_max setting is gone, not ignored.
+    with pytest.raises(TypeError, match="min_max"):
         T1Controller(min_max="fast")
-    with pytest.raises(ValueError, match="unknown min_max"):
-        IT2Controller(min_max=None)
+    with pytest.raises(TypeError, match="unknown"):
+        IT2Controller(unknown=None)
 
 
 def test_partition_label_errors():

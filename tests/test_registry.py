@@ -106,7 +106,7 @@ def test_only_controller(monkeypatch):
     """A controller added by one registry entry and nothing else."""
     entry = Controller(
         name="pdtest", label="PD-test", color="#9467bd", description="test-only linear PD",
-        law=lambda min_max="fmin": pd_control_law(),
+        law=pd_control_law,
         surface=lambda: (lambda x, y: -np.clip(np.asarray(x) + np.asarray(y), -1.0, 1.0)),
         baseline=True,
     )  # fmt: skip

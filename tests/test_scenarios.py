@@ -86,12 +86,23 @@ def test_substep_study_one_substep_is_enough(gains):
 
 
 def test_chattering_corner_is_chaotic_not_under_resolved():
-    # At the box's corner the loop chatters at the sampling rate and is chaotic: a 1e-12
-    # relative change of the gains moves the RMSE by about 1 %, as much as doubling the
-    # substeps does (see the README's substep study). The metrics still agree loosely.
-    one, two = (_metrics_with_substeps("it2", [50.0] * 9, n) for n in (1, 2))
-    assert two["rmse_cartesian"][0] == pytest.approx(one["rmse_cartesian"][0], rel=0.1)
-    assert two["tau_rms_1"][0] == pytest.approx(one["tau_rms_1"][0], rel=1e-2)
+    # At the box's corner the loop chatters at the sampling rate and is chaotic: gains
+    # changed by 1e-12 relative move the RMSE by several per cent, and doubling the
+    # substeps moves it by no more than that (see the README's substep study). So the
+    # substep count is not what limits the accuracy there; the chaos is.
+    corner = np.full(9, 50.0)[None, :] * (1.0 + 1e-12 * np.arange(8))[:, None]
+
+    def ensemble(substeps):
+        loop = replace(SCENARIOS["I"].loop, substeps=substeps)
+        sim = make_simulator("it2", replace(SCENARIOS["I"], loop=loop))
+        runs = sim.simulate_batch(corner)
+        return (np.array([r.metrics[m][0] for r in runs]) for m in ("rmse_cartesian", "tau_rms_1"))
+
+    (rmse_1, tau_1), (rmse_2, tau_2) = ensemble(1), ensemble(2)
+    spread = rmse_1.max() - rmse_1.min()
+    assert spread > 0.01 * np.median(rmse_1)  # chaotic: 1e-12 in the gains, > 1 % in the RMSE
+    assert abs(np.median(rmse_2) - np.median(rmse_1)) < spread
+    assert np.median(tau_2) == pytest.approx(np.median(tau_1), rel=1e-2)
 
 
 @pytest.mark.parametrize(
@@ -193,13 +204,3 @@ def test_ripple_limited_cost_penalises_chattering_only():
     assert _cost(chattering, name) == pytest.approx(_cost(chattering) * ripple / 0.05)
     with pytest.raises(ValueError, match="ripple_limit"):
         _cost(smooth, name, ripple_limit=0.0)
-
-
-def test_select_min_max_gives_bit_identical_rollouts():
-    # The tuning stage uses the faster "select" graph; the rest of the pipeline "fmin".
-    gains = np.array([HAND_PICKED, [50.0] * 9])  # a smooth and a chattering (chaotic) loop
-    fast = make_simulator("t1", SCENARIOS["II"], min_max="select").simulate_batch(gains)
-    plain = make_simulator("t1", SCENARIOS["II"]).simulate_batch(gains)
-    for a, b in zip(fast, plain, strict=True):
-        np.testing.assert_array_equal(a.p, b.p)
-        np.testing.assert_array_equal(a.tau, b.tau)

@@ -1,5 +1,7 @@
 """The compiled closed loop: plant, trajectory and kinematics together; failures; accuracy."""
 
+import warnings
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -152,3 +154,94 @@ def test_context_input_must_have_the_documented_shape():
     bad = ca.Function("bad", [e, de, k, c], [e * k + c[0]])
     with pytest.raises(ValueError, match="context"):
         build_step(ROBOT, bad, LoopSettings())
+
+
+def _old_per_member_metrics(sim, result):
+    """The pre-vectorisation path: per member, on time-contiguous (column-major) arrays."""
+    from model.metrics import tracking_metrics
+
+    class Series:
+        t, p_desired, theta_a_desired = sim.t, sim.p_desired, sim.theta_desired
+        p, theta_a, tau = (np.asfortranarray(a) for a in (result.p, result.theta_a, result.tau))
+
+    return tracking_metrics(Series, sim.settings.control_period)
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_batch_equals_serial_single_rollouts_bit_for_bit(pd_sim, workers):
+    gains = np.array([[600.0, 12.0], [1e6, 0.0], [300.0, 6.0], [450.0, 9.0], [800.0, 20.0]])
+    batch = pd_sim.simulate_batch(gains, n_threads=workers)
+    for row, result in zip(gains, batch, strict=True):
+        single = pd_sim.simulate(row)
+        assert result.feasible == single.feasible and result.reason == single.reason
+        for name in ("p", "theta_a", "tau"):
+            np.testing.assert_array_equal(getattr(result, name), getattr(single, name))
+        assert result.metrics == single.metrics
+
+
+def test_vectorised_metrics_equal_the_per_member_path(pd_sim):
+    gains = np.array([[600.0, 12.0], [300.0, 6.0], [50.0, 1.0]])
+    for result in pd_sim.simulate_batch(gains, n_threads=2):
+        assert result.feasible
+        assert result.metrics == _old_per_member_metrics(pd_sim, result)  # bit for bit
+
+
+def test_batch_metrics_mark_nonfinite_members_without_warning():
+    from model.metrics import batch_tracking_metrics
+
+    n_steps = 50
+    t = np.arange(n_steps) * 1e-3
+    p = np.zeros((2, n_steps, 2))
+    tau = np.ones((2, n_steps, 3))
+    tau[1, 10] = np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = batch_tracking_metrics(
+            t,
+            p,
+            np.zeros((n_steps, 2)),
+            np.zeros((2, n_steps, 3)),
+            np.zeros((n_steps, 3)),
+            tau,
+            1e-3,
+        )
+    assert np.isfinite(m["tau_rms_1"][0][0]) and not np.isfinite(m["tau_rms_1"][0][1])
+
+
+def test_simulator_works_from_threads_and_after_pickling(pd_sim):
+    import pickle
+    from concurrent.futures import ThreadPoolExecutor
+
+    gains = np.array([[600.0, 12.0], [300.0, 6.0], [450.0, 9.0]])
+    reference = pd_sim.simulate_batch(gains, n_threads=1)
+    with ThreadPoolExecutor(3) as pool:
+        runs = list(pool.map(lambda k: pd_sim.simulate_batch(gains, n_threads=2), range(4)))
+    for run in runs:
+        for a, b in zip(run, reference, strict=True):
+            np.testing.assert_array_equal(a.p, b.p)
+    clone = pickle.loads(pickle.dumps(pd_sim))
+    np.testing.assert_array_equal(clone.simulate_batch(gains, n_threads=2)[1].tau, reference[1].tau)
+
+
+def test_failed_evaluation_is_a_clear_error(pd_sim, monkeypatch):
+    from model import simulation
+
+    real = simulation._Slot.__init__
+
+    class Failing:  # the real buffer (which must stay alive) reporting a failed evaluation
+        def __init__(self, buffer):
+            self.buffer = buffer
+
+        def ret(self):
+            return 1
+
+    def broken(self, *args):
+        real(self, *args)
+        self.buffer = Failing(self.buffer)
+
+    monkeypatch.setattr(simulation._Slot, "__init__", broken)
+    monkeypatch.setattr(pd_sim, "_slots", [])
+    with pytest.raises(simulation.RolloutEvaluationError, match="batch member"):
+        pd_sim.simulate_batch(np.array([[600.0, 12.0], [300.0, 6.0]]), n_threads=2)
+    with pytest.raises(ValueError, match="n_threads"):
+        pd_sim.simulate_batch(np.array([[600.0, 12.0]]), n_threads=0)

@@ -6,3 +6,5 @@ Each module exposes ``add_parser(subparsers)`` (registers its subcommand and set
 """
 
 STAGES = ("simulate", "tune", "figures", "tables", "render", "export", "beyond")
+#: Exit status of a stage whose run was infeasible (0: success, 2: bad arguments or files).
+EXIT_INFEASIBLE = 3

@@ -23,8 +23,7 @@ from reports.controllers import GAIN_NAMES, controller_names, validate_gains
 from reports.files import atomic_write_bytes, check_writable
 from reports.records import SimRecord, TuneRecord, made_with
 from reports.scenarios import make_simulator
-
-EXIT_INFEASIBLE = 3
+from reports.stages import EXIT_INFEASIBLE
 
 
 def _gain_list(text: str) -> list[float]:

@@ -31,7 +31,7 @@ from reports.files import atomic_write_bytes, check_writable, to_jsonable
 from reports.optimizers import OPTIMIZERS, minimize
 from reports.records import TuneRecord, made_with
 from reports.scenarios import COSTS, cost, make_simulator
-from reports.stages.simulate import EXIT_INFEASIBLE
+from reports.stages import EXIT_INFEASIBLE
 
 
 def _count(text: str) -> int:
@@ -112,8 +112,7 @@ def run(args: argparse.Namespace) -> int:
         "cost": cost_name, "ripple_limit": tuning.ripple_limit, "config": made.config,
     }  # fmt: skip
     start = time.perf_counter()
-    # "select" min/max: bit-identical rollouts, faster over the ~1,000 of a tuning run.
-    simulator = make_simulator(args.controller, scenarios[args.case], min_max="select")
+    simulator = make_simulator(args.controller, scenarios[args.case])
     compile_time = time.perf_counter() - start
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
