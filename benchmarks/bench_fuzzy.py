@@ -46,7 +46,17 @@ def _best(fn, repeat: int = 5) -> float:
     return best
 
 
-def _pyit2fls_systems(t1: T1Controller, it2: IT2Controller):
+def compiled_call_seconds(controller, e: np.ndarray, de: np.ndarray) -> tuple[float, float]:
+    """CPU time per compiled evaluation of ``controller`` over the batch, and the build time."""
+    args = (e[None, :], de[None, :])
+    start = time.perf_counter()
+    mapped = compile_function(controller.function.map(e.size))
+    build = time.perf_counter() - start
+    mapped(*args)
+    return _best(lambda: mapped(*args), 9) / e.size, build
+
+
+def pyit2fls_systems(t1: T1Controller, it2: IT2Controller):
     """The same controllers built with pyit2fls (min t-norm, max s-norm, KM, K points)."""
     import pyit2fls as p
 
@@ -113,7 +123,7 @@ def main() -> None:
     de = rng.uniform(-1.0, 1.0, N_BATCH)
     t1, it2 = T1Controller(), IT2Controller()
     try:
-        run_t1_p, run_it2_p = _pyit2fls_systems(t1, it2)
+        run_t1_p, run_it2_p = pyit2fls_systems(t1, it2)
     except ImportError as exc:
         run_t1_p = run_it2_p = None
         print(f"pyit2fls not importable ({exc}); skipping it (pip install pyit2fls)")
@@ -143,12 +153,8 @@ def main() -> None:
             u_p = pyit2fls_fn(e[:N_PYIT2FLS], de[:N_PYIT2FLS])
             t_p = (time.process_time() - start) / N_PYIT2FLS
         ctl = cls()
-        start = time.perf_counter()
-        mapped = compile_function(ctl.function.map(N_BATCH))
-        build = time.perf_counter() - start
-        mapped(*args)
-        t_c = _best(lambda m=mapped: m(*args), 9) / N_BATCH
-        out = mapped(*args)
+        t_c, build = compiled_call_seconds(ctl, e, de)
+        out = compile_function(ctl.function.map(N_BATCH))(*args)
         got = np.asarray(out[0] if isinstance(out, tuple | list) else out).ravel()
         p_cols = (
             f"{t_p * 1e6:>8.0f}us {t_p / t_c:>7.0f}x" if t_p is not None else f"{'-':>10} {'-':>8}"

@@ -9,6 +9,8 @@ baseline that the compiled rollout is compared with.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from fuzzy import reference as fuzzy_reference
@@ -27,6 +29,7 @@ def simulate_numpy(
     *,
     params: RobotParameters | None = None,
     duration: float | None = None,
+    flc: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Simulate controller ``kind`` on ``scenario`` step by step in numpy (RK4, ZOH control).
 
@@ -42,6 +45,10 @@ def simulate_numpy(
         Robot parameters (default: the documented defaults).
     duration : float, optional
         Simulated time, s (default: the whole scenario).
+    flc : callable, optional
+        ``flc(x, y) -> u`` on the saturated, scaled inputs of the 3 joints (arrays of shape
+        (3,)), replacing the literal inference of :mod:`fuzzy.reference` (e.g. another fuzzy
+        library, for a speed comparison).
 
     Returns
     -------
@@ -69,10 +76,12 @@ def simulate_numpy(
     disturbance = scenario.disturbance(t + 0.5 * h)
     k_p, k_d, k_o = gains[0:3], gains[3:6], gains[6:9]
 
-    def flc(e: np.ndarray, de: np.ndarray) -> np.ndarray:
+    def literal_flc(e: np.ndarray, de: np.ndarray) -> np.ndarray:
         if kind == "t1":
             return fuzzy_reference.t1_reference(e, de, settings)
         return fuzzy_reference.it2_reference(e, de, settings)[0]
+
+    flc = flc if flc is not None else literal_flc
 
     def derivative(x: np.ndarray, torque: np.ndarray) -> np.ndarray:
         a = robot_reference.forward_dynamics(params, x[None, 0:2], x[None, 2:4], torque[None])
