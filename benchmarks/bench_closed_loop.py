@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from benchmarks.timing import best_of
 from reports.controllers import CONTROLLERS
 from reports.numpy_loop import simulate_numpy
 from reports.scenarios import load_config, make_simulator
@@ -24,16 +25,6 @@ BATCH = np.tile(GAINS, (30, 1)) * np.linspace(0.5, 1.5, 30)[:, None]
 SINGLE_TARGET_MS = {"it2": 20.0, "t1": 10.0}
 BATCH_TARGET_S = {"it2": 0.35}
 EFFICIENCY_TARGET = 1.8
-
-
-def _best_of(fn, repeat: int = 5) -> tuple[float, float]:
-    """Best wall and matching CPU time of ``repeat`` calls, s."""
-    best = (np.inf, np.inf)
-    for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        fn()
-        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
-    return best
 
 
 def _mark(value: float, target: float | None, higher_is_better: bool = False) -> str:
@@ -54,10 +45,10 @@ def main() -> None:
         sim = make_simulator(kind, case)
         build = time.perf_counter() - start
         print(f"{kind}: build + compile (or cache hit) {build:.1f} s, {sim.n_steps} steps")
-        single, _ = _best_of(lambda sim=sim: sim.simulate(GAINS), 10)
+        single, _ = best_of(lambda sim=sim: sim.simulate(GAINS), 10)
         slot = sim._checkout_slot()  # the compiled call alone, no Python around it
         slot.gains[:] = GAINS
-        call, _ = _best_of(slot.evaluate, 10)
+        call, _ = best_of(slot.evaluate, 10)
         sim._release_slot(slot)
         print(
             f"  one rollout incl. metrics {single * 1e3:7.1f} ms"
@@ -68,7 +59,7 @@ def main() -> None:
         )
         walls = {}
         for workers in (1, 2):
-            wall, cpu = _best_of(
+            wall, cpu = best_of(
                 lambda sim=sim, w=workers: sim.simulate_batch(BATCH, n_threads=w), 5
             )
             walls[workers] = wall
@@ -84,9 +75,9 @@ def main() -> None:
         )
         # The plain loops, timed on the first 0.3 s (600 steps) and scaled to the rollout.
         scale = sim.n_steps / 600
-        numpy_loop, _ = _best_of(lambda k=kind: simulate_numpy(k, case, GAINS, duration=0.3), 1)
+        numpy_loop, _ = best_of(lambda k=kind: simulate_numpy(k, case, GAINS, duration=0.3), 1)
         short = make_simulator(kind, case, duration=0.3, compiled=False)
-        vm_loop, _ = _best_of(lambda short=short: short.simulate_stepwise(GAINS), 1)
+        vm_loop, _ = best_of(lambda short=short: short.simulate_stepwise(GAINS), 1)
         numpy_loop, vm_loop = numpy_loop * scale, vm_loop * scale
         print(
             f"  numpy loop {numpy_loop:6.1f} s ({numpy_loop / single:.0f}x), "

@@ -31,17 +31,18 @@ times are printed too.
 from __future__ import annotations
 
 import functools
-import time
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
+from benchmarks.timing import best_of
 from fuzzy.reference import centroid, reduce_closed_form
 from fuzzy.sets import output_grid, triangle
 from model import reference_numpy as robot_reference
 from model.parameters import RobotParameters
 from reports.controllers import GAIN_NAMES, controller
+from reports.numpy_loop import loop_inputs
 from reports.scenarios import Scenario, load_config, make_simulator
 
 __all__ = ["simulate_numpy_batch", "main"]
@@ -170,12 +171,8 @@ def simulate_numpy_batch(
     flc = _flc(kind)
     loop = scenario.loop
     h = loop.control_period
-    n_steps = int(round((scenario.trajectory.duration if duration is None else duration) / h))
-    t = np.arange(n_steps) * h
-    p_d, v_d, _ = scenario.trajectory.sample(t)
-    theta_d, theta_b_d = robot_reference.inverse_kinematics(params, p_d)
-    dtheta_d, _ = robot_reference.joint_rates(params, theta_d, theta_b_d, v_d)
-    disturbance = scenario.disturbance(t + 0.5 * h)
+    t, theta_d, dtheta_d, disturbance = loop_inputs(scenario, params, duration)
+    n_steps = t.size
     k_p, k_d, k_o = gains[:, 0:3], gains[:, 3:6], gains[:, 6:9]
     n = gains.shape[0]
 
@@ -228,16 +225,6 @@ def simulate_numpy_batch(
     }
 
 
-def _best_of(fn, repeat: int) -> tuple[float, float]:
-    """Least wall time of ``repeat`` calls and its CPU time, s."""
-    best = (np.inf, np.inf)
-    for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        fn()
-        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
-    return best
-
-
 def main() -> None:
     """Time the numpy batch and the compiled batch of the same 30 gains on the full Case I."""
     scenarios, _ = load_config()
@@ -254,10 +241,10 @@ def main() -> None:
     )
     for kind in ("it2", "t1"):
         _flc(kind)  # build the rule arrays once, outside the timing
-        numpy_wall, numpy_cpu = _best_of(lambda k=kind: simulate_numpy_batch(k, case, gains), 1)
+        numpy_wall, numpy_cpu = best_of(lambda k=kind: simulate_numpy_batch(k, case, gains), 1)
         sim = make_simulator(kind, case)
         sim.simulate_batch(gains)  # first call: loads the library, maps the batch
-        wall, cpu = _best_of(lambda sim=sim: sim.simulate_batch(gains), 3)
+        wall, cpu = best_of(lambda sim=sim: sim.simulate_batch(gains), 3)
         ratio = numpy_wall / wall
         verdict = "met" if ratio >= TARGET_RATIO else "not met"
         print(

@@ -17,6 +17,7 @@ import numpy as np
 
 from benchmarks.bench_fuzzy import compiled_call_seconds, pyit2fls_systems
 from benchmarks.bench_numpy_batch import simulate_numpy_batch
+from benchmarks.timing import best_of
 from fuzzy import IT2Controller, T1Controller
 from reports.numpy_loop import simulate_numpy
 from reports.optimizers import minimize
@@ -24,16 +25,6 @@ from reports.scenarios import cost, load_config, make_simulator
 
 GAINS = np.array([30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0])
 BATCH = np.tile(GAINS, (30, 1)) * np.linspace(0.5, 1.5, 30)[:, None]
-
-
-def _best(fn, repeat: int) -> tuple[float, float]:
-    """Best wall time of ``repeat`` calls and the CPU time of that call, s."""
-    best = (np.inf, np.inf)
-    for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        fn()
-        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
-    return best
 
 
 def _row(name: str, value: float, unit: str, target: float, lower_is_better: bool) -> None:
@@ -61,10 +52,10 @@ def main() -> None:
 
     sim = make_simulator("it2", case)
     sim.simulate_batch(BATCH)  # warm: buffers, thread pool
-    single, _ = _best(lambda: sim.simulate(GAINS), 7)
+    single, _ = best_of(lambda: sim.simulate(GAINS), 7)
     _row("one IT2 rollout, 6,000 steps, one core, with metrics", single * 1e3, "ms", 20.0, True)
-    one, _ = _best(lambda: sim.simulate_batch(BATCH, n_threads=1), 5)
-    two, cpu = _best(lambda: sim.simulate_batch(BATCH, n_threads=2), 5)
+    one, _ = best_of(lambda: sim.simulate_batch(BATCH, n_threads=1), 5)
+    two, cpu = best_of(lambda: sim.simulate_batch(BATCH, n_threads=2), 5)
     _row(f"batch of 30 IT2 rollouts, 2 cores (CPU/wall {cpu / two:.2f})", two, "s", 0.35, True)
     _row("parallel efficiency, 2 cores vs 1, batch of 30", one / two, "x", 1.8, False)
 

@@ -19,7 +19,39 @@ from model.parameters import RobotParameters
 from reports.controllers import controller, validate_gains
 from reports.scenarios import Scenario
 
-__all__ = ["simulate_numpy"]
+__all__ = ["loop_inputs", "simulate_numpy"]
+
+
+def loop_inputs(
+    scenario: Scenario, params: RobotParameters, duration: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The loop's inputs, as the compiled simulator samples them.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Trajectory, disturbance and loop settings.
+    params : RobotParameters
+        The robot.
+    duration : float, optional
+        Simulated time, s (default: the whole scenario).
+
+    Returns
+    -------
+    t : numpy.ndarray, shape (N,)
+        Sample times, s.
+    theta_d, dtheta_d : numpy.ndarray, shape (N, 3)
+        Desired active-joint angles (rad) and rates (rad/s).
+    disturbance : numpy.ndarray, shape (N, 3)
+        Disturbance torque at the middle of each period, N m.
+    """
+    h = scenario.loop.control_period
+    n_steps = int(round((scenario.trajectory.duration if duration is None else duration) / h))
+    t = np.arange(n_steps) * h
+    p_d, v_d, _ = scenario.trajectory.sample(t)
+    theta_d, theta_b_d = robot_reference.inverse_kinematics(params, p_d)
+    dtheta_d, _ = robot_reference.joint_rates(params, theta_d, theta_b_d, v_d)
+    return t, theta_d, dtheta_d, scenario.disturbance(t + 0.5 * h)
 
 
 def simulate_numpy(
@@ -68,12 +100,8 @@ def simulate_numpy(
     settings = controller(kind).fuzzy().settings
     loop = scenario.loop
     h = loop.control_period
-    n_steps = int(round((scenario.trajectory.duration if duration is None else duration) / h))
-    t = np.arange(n_steps) * h
-    p_d, v_d, _ = scenario.trajectory.sample(t)
-    theta_d, theta_b_d = robot_reference.inverse_kinematics(params, p_d)
-    dtheta_d, _ = robot_reference.joint_rates(params, theta_d, theta_b_d, v_d)
-    disturbance = scenario.disturbance(t + 0.5 * h)
+    t, theta_d, dtheta_d, disturbance = loop_inputs(scenario, params, duration)
+    n_steps = t.size
     k_p, k_d, k_o = gains[0:3], gains[3:6], gains[6:9]
 
     def literal_flc(e: np.ndarray, de: np.ndarray) -> np.ndarray:
