@@ -254,12 +254,19 @@ def singularity_margin_expr(
     Returns
     -------
     sin_margin : SX, scalar
-        ``min_i |sin(theta_b_i - theta_a_i)|``, dimensionless in [0, 1].
+        ``min_i |sin(theta_b_i - theta_a_i)|``, dimensionless in [0, 1]. NaN when any chain's
+        angles are NaN (a point out of that chain's reach): such a point has no margin, and a
+        NaN compares false with every threshold. ``mmin`` alone would skip the NaN chain
+        (``fmin`` ignores NaN) and report the margin of the chains that do reach.
     cond_ja : SX, scalar
         Condition number of ``J_a`` (>= 1; inf at a singularity).
     """
     sines = ca.fabs(ca.sin(theta_b - theta_a))
-    sin_margin = ca.mmin(sines)
+    # |sin| <= 1 holds for every finite angle and is false for NaN: all chains reach.
+    every_chain_reaches = sines[0] <= 1.0
+    for i in range(1, sines.numel()):
+        every_chain_reaches = ca.logic_and(every_chain_reaches, sines[i] <= 1.0)
+    sin_margin = ca.if_else(every_chain_reaches, ca.mmin(sines), float("nan"))
     gram = jacobian_active.T @ jacobian_active
     half_trace = 0.5 * (gram[0, 0] + gram[1, 1])
     determinant = gram[0, 0] * gram[1, 1] - gram[0, 1] * gram[1, 0]

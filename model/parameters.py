@@ -36,8 +36,10 @@ class RobotParameters:
     point ``C = p = (x, y)``. Angles are measured from the world x axis, counter-clockwise.
 
     All parameters are validated at construction; an impossible set raises ``ValueError`` naming
-    the offending value and the reason. Optional inertial fields given as ``None`` are filled in
-    from the uniform-bar model.
+    the offending value and the reason: every number must be a finite real (a bool is refused),
+    lengths and link masses positive, the others non-negative, and each centre of mass on its
+    link (``0 <= r_a <= L_a``, ``0 <= r_b <= L_b``). Optional inertial fields given as ``None``
+    are filled in from the uniform-bar model.
     """
 
     active_link_length: float = 0.244
@@ -62,11 +64,11 @@ class RobotParameters:
 
     active_link_com: float | None = None
     """r_a in m: distance from A_i to the centre of mass of the active bar. ``None`` means a
-    uniform bar, r_a = L_a / 2 (our assumption)."""
+    uniform bar, r_a = L_a / 2 (our assumption). Must lie on the bar: 0 <= r_a <= L_a."""
 
     passive_link_com: float | None = None
     """r_b in m: distance from B_i to the centre of mass of the passive bar. ``None`` means a
-    uniform bar, r_b = L_b / 2 (our assumption)."""
+    uniform bar, r_b = L_b / 2 (our assumption). Must lie on the bar: 0 <= r_b <= L_b."""
 
     active_link_inertia: float | None = None
     """J_a in kg m^2: moment of inertia of the active bar about its centre of mass. ``None``
@@ -136,8 +138,17 @@ class RobotParameters:
                 "passive_link_inertia",
                 self.passive_link_mass * self.passive_link_length**2 / 12.0,
             )
-        for name in ("active_link_com", "passive_link_com"):
+        for name, length_name in (
+            ("active_link_com", "active_link_length"),
+            ("passive_link_com", "passive_link_length"),
+        ):
             set_field(self, name, _non_negative_float(name, getattr(self, name)))
+            length = getattr(self, length_name)
+            if getattr(self, name) > length:
+                raise ValueError(
+                    f"{name}={getattr(self, name)!r} m lies beyond its link: it must be in "
+                    f"[0, {length_name}] = [0, {length!r}] m"
+                )
         for name in ("active_link_inertia", "passive_link_inertia"):
             set_field(self, name, _non_negative_float(name, getattr(self, name)))
 
@@ -168,6 +179,8 @@ class RobotParameters:
 
 
 def _finite_float(name: str, value: object) -> float:
+    if isinstance(value, (bool, np.bool_)):  # float(True) == 1.0 would pass silently
+        raise ValueError(f"{name}={value!r} is a bool, not a real number")
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):

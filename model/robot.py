@@ -12,6 +12,7 @@ Functions are built lazily on first access and cached on the instance.
 
 from __future__ import annotations
 
+import numbers
 from functools import cached_property
 
 import casadi as ca
@@ -122,7 +123,7 @@ class Robot3RRR:
     jacobians                 p -> J_a (3x2, rad/m), J_b (3x2, rad/m)
     joint_velocities          p, v (2, m/s) -> theta_a_dot, theta_b_dot (3, rad/s)
     joint_accelerations       p, v, a (2, m/s^2) -> theta_a_ddot, theta_b_ddot (3, rad/s^2)
-    singularity_margin        p -> sin_margin (1), cond_Ja (1)
+    singularity_margin        p -> sin_margin (1), cond_Ja (1); sin_margin NaN out of reach
     mass_matrix               p -> M (2x2, kg)
     coriolis_matrix           p, v -> C (2x2, kg/s)
     kinetic_energy            p, v -> T (1, J)
@@ -243,7 +244,12 @@ class Robot3RRR:
 
     @cached_property
     def singularity_margin(self) -> ca.Function:
-        """``p -> sin_margin, cond_Ja``: min_i |sin(theta_b_i - theta_a_i)| and cond(J_a)."""
+        """``p -> sin_margin, cond_Ja``: min_i |sin(theta_b_i - theta_a_i)| and cond(J_a).
+
+        A point that any one chain cannot reach has no margin: ``sin_margin`` is NaN there
+        (not the margin of the other chains), so ``margin > threshold`` is false and the
+        closed-loop rollout of :mod:`model.simulation` stops.
+        """
         r = self._reduced
         sin_margin, cond_ja = singularity_margin_expr(r.theta_a, r.theta_b, r.jacobian_active)
         return _sx_function(
@@ -373,7 +379,10 @@ class Robot3RRR:
         branch : tuple of three ints, optional
             Elbow branch; defaults to ``params.branch``.
         singularity_tolerance : float
-            Refuse configurations with ``|sin(theta_b_i - theta_a_i)|`` below this value.
+            Refuse configurations with ``|sin(theta_b_i - theta_a_i)|`` below this value; a
+            finite real number in [0, 1) (0 refuses only exact singularities). NaN, inf, a
+            negative value, a value >= 1 or a bool raise ``ValueError``: each would silently
+            switch the check off or refuse every point.
 
         Returns
         -------
@@ -383,11 +392,12 @@ class Robot3RRR:
         Raises
         ------
         ValueError
-            Wrong shape or non-finite input.
+            Wrong shape or non-finite input, or ``singularity_tolerance`` outside [0, 1).
         WorkspaceError
             A chain cannot reach the point, or is within ``singularity_tolerance`` of a
             singularity; the message names the chain and the margin.
         """
+        singularity_tolerance = _tolerance(singularity_tolerance)
         points = _as_points(p, 2, "p (end-effector position, m)")
         function = self.inverse_kinematics if branch is None else self.inverse_kinematics_on(branch)
         length_a = self.params.active_link_length
@@ -460,6 +470,22 @@ class Robot3RRR:
                 f"collinear for theta_a={angles[~np.all(np.isfinite(result), axis=1)][0]}"
             )
         return result[0] if np.ndim(theta_a) == 1 else result
+
+
+def _tolerance(value: object) -> float:
+    """Validate ``singularity_tolerance`` of :meth:`Robot3RRR.ik`: a real number in [0, 1)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(
+            f"singularity_tolerance={value!r} must be a real number in [0, 1), "
+            f"not a {type(value).__name__}"
+        )
+    number = float(value)
+    if not (0.0 <= number < 1.0):  # also false for NaN
+        raise ValueError(
+            f"singularity_tolerance={value!r} must lie in [0, 1) (a bound on "
+            "|sin(theta_b - theta_a)|); NaN or a negative value would switch the check off"
+        )
+    return number
 
 
 def _as_points(value: np.ndarray, width: int, what: str) -> np.ndarray:

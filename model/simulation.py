@@ -344,6 +344,9 @@ class ClosedLoopSimulator:
     duration : float, optional
         Simulated time, s (default ``trajectory.duration``); past the trajectory's end
         the desired position rests on its last waypoint.
+    gains_check : callable, optional
+        ``gains_check(row)`` raises ``ValueError`` for a gain vector the control law does not
+        admit (e.g. negative gains); called on every row before any rollout.
 
     Examples
     --------
@@ -371,8 +374,10 @@ class ClosedLoopSimulator:
         compiled: bool = True,
         build_dir=None,
         duration: float | None = None,
+        gains_check: Callable[[np.ndarray], object] | None = None,
     ) -> None:
         _check_law(control_law)
+        self.gains_check = gains_check
         self.robot = robot
         self.control_law = control_law
         self.trajectory = trajectory
@@ -389,7 +394,7 @@ class ClosedLoopSimulator:
         p_d, v_d, a_d = trajectory.sample(self.t)
         self.p_desired = p_d
         self.desired = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
-        self.theta_desired, self.dtheta_desired = _desired_joints(robot, p_d, v_d)
+        self.theta_desired, self.dtheta_desired = _desired_joints(robot, self.t, p_d, v_d)
         if disturbance is None:
             self.disturbance = np.zeros((self.n_steps, 3))
         else:
@@ -439,6 +444,9 @@ class ClosedLoopSimulator:
             )
         if not np.all(np.isfinite(gains)):
             raise ValueError("gains must be finite (got NaN or inf)")
+        if self.gains_check is not None:
+            for row in gains:
+                self.gains_check(row)
         return np.ascontiguousarray(gains)
 
     def simulate(self, gains: np.ndarray) -> SimulationResult:
@@ -447,9 +455,20 @@ class ClosedLoopSimulator:
         Parameters
         ----------
         gains : array_like, shape (n_gains,)
-            The control law's gains.
+            The control law's gains (a single row of shape (1, n_gains) is accepted too).
+
+        Raises
+        ------
+        ValueError
+            For gains of another shape (including zero rows) or not finite.
         """
-        return self.simulate_batch(self._check_gains(gains), n_threads=1)[0]
+        gains = self._check_gains(gains)
+        if gains.shape[0] != 1:
+            raise ValueError(
+                f"simulate runs one rollout: gains must have shape ({self.n_gains},) or "
+                f"(1, {self.n_gains}), got {gains.shape}; use simulate_batch for several"
+            )
+        return self.simulate_batch(gains, n_threads=1)[0]
 
     def simulate_batch(
         self, gains: np.ndarray, n_threads: int | None = None
@@ -463,7 +482,8 @@ class ClosedLoopSimulator:
         Parameters
         ----------
         gains : array_like, shape (n, n_gains)
-            One gain vector per row.
+            One gain vector per row. A batch of ``n = 0`` rows (shape ``(0, n_gains)``)
+            returns an empty list without evaluating anything.
         n_threads : int, optional
             Worker threads (the calling thread is one of them); default
             :func:`default_workers`, at most n. CasADi's virtual machine (``compiled=False``
@@ -477,6 +497,8 @@ class ClosedLoopSimulator:
         """
         gains = self._check_gains(gains)
         n, n_steps = gains.shape[0], self.n_steps
+        if n == 0:  # nothing to run (CasADi cannot map over zero members)
+            return []
         workers = default_workers() if n_threads is None else int(n_threads)
         if workers < 1:
             raise ValueError(f"n_threads must be >= 1, got {n_threads!r}")
@@ -615,14 +637,45 @@ def _flat(value) -> np.ndarray:
     return np.asarray(value, dtype=float).ravel()
 
 
-def _desired_joints(robot, p_d: np.ndarray, v_d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _unreachable_reason(robot, point: np.ndarray) -> str:
+    """Which chain of ``robot`` cannot reach ``point`` (m), or '' if all reach it."""
+    params = getattr(robot, "params", None)
+    if params is None:
+        return ""
+    reach = params.active_link_length + params.passive_link_length
+    hole = abs(params.active_link_length - params.passive_link_length)
+    for chain, distance in enumerate(np.linalg.norm(point - params.base_array, axis=1)):
+        if distance > reach:
+            return (
+                f": chain {chain + 1} cannot reach it (|p - A{chain + 1}| = {distance:.6g} m "
+                f"> L_a + L_b = {reach:.6g} m)"
+            )
+        if distance < hole:
+            return (
+                f": chain {chain + 1} cannot reach it (|p - A{chain + 1}| = {distance:.6g} m "
+                f"< |L_a - L_b| = {hole:.6g} m)"
+            )
+    return ""
+
+
+def _desired_joints(
+    robot, t: np.ndarray, p_d: np.ndarray, v_d: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Desired joint angles and rates; ValueError at the first desired point out of reach.
+
+    The singularity margin is NaN where any chain cannot reach the point, and 0 on a
+    singularity; the first sample (in time) with either is named, with its time ``t`` (s).
+    """
     margin, _ = robot.singularity_margin.map(p_d.shape[0])(p_d.T)
     margin = _flat(margin)
-    if not np.all(np.isfinite(margin)) or np.min(margin) <= 0.0:
-        bad = int(np.argmin(np.where(np.isfinite(margin), margin, -1.0)))
+    unreachable = ~(margin > 0.0)  # NaN (a chain out of reach) or exactly singular
+    if np.any(unreachable):
+        bad = int(np.argmax(unreachable))  # the first one in time
+        point = tuple(float(c) for c in p_d[bad])
         raise ValueError(
-            f"the desired trajectory leaves the workspace at p = {p_d[bad]} m "
-            f"(singularity margin {margin[bad]:.3g})"
+            f"the robot cannot follow the desired trajectory: it leaves the workspace at "
+            f"t = {t[bad]:.6g} s, p_d = {point} m (singularity margin {margin[bad]:.3g})"
+            f"{_unreachable_reason(robot, p_d[bad])}"
         )
     theta, _ = robot.inverse_kinematics.map(p_d.shape[0])(p_d.T)
     j_a, _ = robot.jacobians.map(p_d.shape[0])(p_d.T)

@@ -26,10 +26,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Options whose value may start with "-" (a negative number): argparse would otherwise take
+#: ``--gains -1,2`` for a missing value followed by an option.
+VALUE_OPTIONS = ("--gains", "--seed")
+
+
+def _join_values(argv: Sequence[str]) -> list[str]:
+    """Write ``--option -value`` as ``--option=-value`` for :data:`VALUE_OPTIONS`."""
+    out: list[str] = []
+    it = iter(argv)
+    for token in it:
+        if token in VALUE_OPTIONS:
+            value = next(it, None)
+            out.append(token if value is None else f"{token}={value}")
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Parse ``argv`` (default ``sys.argv[1:]``), run the chosen stage, return its exit status."""
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the chosen stage, return its exit status.
+
+    Exit status: 0 on success, 2 for bad arguments, configuration or files (one line on
+    stderr, no traceback), 3 for an infeasible run (``simulate`` without
+    ``--allow-infeasible``, or a tuning where every rollout was infeasible).
+    """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_values(sys.argv[1:] if argv is None else argv))
     try:
         return int(args.func(args) or 0)
     except (ValueError, FileNotFoundError) as error:  # found past argparse: config, gains, files

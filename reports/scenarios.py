@@ -8,8 +8,10 @@ module and :mod:`reports.controllers` join them.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +22,7 @@ import numpy as np
 from model import Robot3RRR
 from model.simulation import ClosedLoopSimulator, LoopSettings, SimulationResult
 from model.trajectory import WaypointTrajectory
-from reports.controllers import controller
+from reports.controllers import controller, validate_gains
 
 __all__ = [
     "COSTS",
@@ -143,9 +145,60 @@ class TuningSettings:
 
 
 def _require(table: dict, key: str, where: str):
+    if not isinstance(table, dict):
+        raise ValueError(f"{where}: expected a table, got {table!r}")
     if key not in table:
         raise ValueError(f"{where}: missing key {key!r}")
     return table[key]
+
+
+def _table(config: dict, key: str, where: str) -> dict:
+    value = _require(config, key, where)
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}: [{key}] must be a table, got {value!r}")
+    return value
+
+
+def _number(table: dict, key: str, where: str, *, integer: bool = False) -> float | int:
+    """A finite real number (an integer when asked) from ``table``, else a clear error."""
+    value = _require(table, key, where)
+    kinds = (int,) if integer else (int, float)
+    if isinstance(value, bool) or not isinstance(value, kinds) or not math.isfinite(value):
+        what = "an integer" if integer else "a finite number"
+        raise ValueError(f"{where}: {key} must be {what}, got {value!r}")
+    return value
+
+
+def _tuning(table: dict, where: str) -> TuningSettings:
+    """Validate the ``[tuning]`` table, naming the key at fault."""
+    at = f"{where} [tuning]"
+    known = {f.name for f in dataclasses.fields(TuningSettings)} - {"optimizers"}
+    optimizers = {k: v for k, v in table.items() if isinstance(v, dict)}
+    unknown = sorted(set(table) - known - set(optimizers))
+    if unknown:
+        raise ValueError(f"{at}: unknown key(s) {unknown}; valid: {sorted(known)}")
+    tuning = TuningSettings(
+        optimizer=str(_require(table, "optimizer", at)),
+        budget=int(_number(table, "budget", at, integer=True)),
+        quick_budget=int(_number(table, "quick_budget", at, integer=True)),
+        lower_bound=float(_number(table, "lower_bound", at)),
+        upper_bound=float(_number(table, "upper_bound", at)),
+        cost=str(_require(table, "cost", at)),
+        seed=int(_number(table, "seed", at, integer=True)),
+        ripple_limit=float(_number(table, "ripple_limit", at)),
+        optimizers=optimizers,
+    )
+    if tuning.budget < 1 or tuning.quick_budget < 1:
+        raise ValueError(f"{at}: budget and quick_budget must be at least 1")
+    if not 0 <= tuning.lower_bound < tuning.upper_bound:
+        raise ValueError(f"{at}: need 0 <= lower_bound < upper_bound, got {tuning.bounds}")
+    if not tuning.ripple_limit > 0:
+        raise ValueError(f"{at}: ripple_limit must be > 0 N m, got {tuning.ripple_limit}")
+    if tuning.seed < 0:
+        raise ValueError(f"{at}: seed must be >= 0, got {tuning.seed}")
+    if tuning.cost not in COSTS:
+        raise ValueError(f"{at}: unknown cost {tuning.cost!r}; choose from {list(COSTS)}")
+    return tuning
 
 
 def load_config(path: str | Path | None = None) -> tuple[dict[str, Scenario], TuningSettings]:
@@ -197,41 +250,37 @@ def parse_config(
     ValueError
         On a missing key or a malformed value, naming the table and the key.
     """
-    traj = _require(config, "trajectory", where)
-    loop_table = _require(config, "loop", where)
+    traj = _table(config, "trajectory", where)
+    loop_table = _table(config, "loop", where)
+    at = f"{where} [trajectory]"
     try:
         trajectory = WaypointTrajectory(
-            start=tuple(_require(traj, "start", f"{where} [trajectory]")),
-            waypoints=tuple(tuple(w) for w in _require(traj, "waypoints", f"{where} [trajectory]")),
-            segment_duration=_require(traj, "segment_duration", f"{where} [trajectory]"),
-            hold_duration=_require(traj, "hold_duration", f"{where} [trajectory]"),
-            profile=_require(traj, "profile", f"{where} [trajectory]"),
+            start=tuple(_require(traj, "start", at)),
+            waypoints=tuple(tuple(w) for w in _require(traj, "waypoints", at)),
+            segment_duration=_require(traj, "segment_duration", at),
+            hold_duration=_require(traj, "hold_duration", at),
+            profile=_require(traj, "profile", at),
         )
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{at}: {error}") from None
+    try:
         loop = LoopSettings(**loop_table)
-    except TypeError as error:
-        raise ValueError(f"{where}: {error}") from error
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{where} [loop]: {error}") from None
     scenarios = {}
-    for name, case in _require(config, "case", where).items():
+    for name, case in _table(config, "case", where).items():
         at = f"{where} [case.{name}]"
         scenarios[name] = Scenario(
             name=name,
             description=str(_require(case, "description", at)),
             trajectory=trajectory,
-            disturbance_amplitude=float(_require(case, "disturbance_amplitude", at)),
-            disturbance_frequency=float(_require(case, "disturbance_frequency", at)),
+            disturbance_amplitude=float(_number(case, "disturbance_amplitude", at)),
+            disturbance_frequency=float(_number(case, "disturbance_frequency", at)),
             loop=loop,
         )
-    tuning_table = dict(_require(config, "tuning", where))
-    optimizers = {k: tuning_table.pop(k) for k in list(tuning_table)
-                  if isinstance(tuning_table[k], dict)}  # fmt: skip
-    try:
-        tuning = TuningSettings(**tuning_table, optimizers=optimizers)
-    except TypeError as error:
-        raise ValueError(f"{where} [tuning]: {error}") from error
-    if tuning.cost not in COSTS:
-        raise ValueError(
-            f"{where} [tuning]: unknown cost {tuning.cost!r}; choose from {list(COSTS)}"
-        )
+    if not scenarios:
+        raise ValueError(f"{where}: [case] names no case")
+    tuning = _tuning(_table(config, "tuning", where), where)
     return scenarios, tuning
 
 
@@ -264,7 +313,10 @@ def make_simulator(
     """
     if law is None:
         law = controller(kind).law()
-    return scenario_simulator(law, scenario, robot=robot, duration=duration, compiled=compiled)
+    return scenario_simulator(
+        law, scenario, robot=robot, duration=duration, compiled=compiled,
+        gains_check=validate_gains,
+    )  # fmt: skip
 
 
 def scenario_simulator(
@@ -274,6 +326,7 @@ def scenario_simulator(
     robot: Robot3RRR | None = None,
     duration: float | None = None,
     compiled: bool = True,
+    gains_check: Callable[[np.ndarray], object] | None = None,
 ) -> ClosedLoopSimulator:
     """A compiled closed-loop simulator of any control law on ``scenario``.
 
@@ -289,6 +342,8 @@ def scenario_simulator(
         Simulate only the first ``duration`` seconds (default: the whole trajectory).
     compiled : bool
         Generate and compile C (default) or use CasADi's virtual machine.
+    gains_check : callable, optional
+        Refuses gain vectors the law does not admit (see :class:`ClosedLoopSimulator`).
     """
     disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
     return ClosedLoopSimulator(
@@ -299,6 +354,7 @@ def scenario_simulator(
         settings=scenario.loop,
         compiled=compiled,
         duration=duration,
+        gains_check=gains_check,
     )
 
 

@@ -4,11 +4,15 @@ All three strategies return the same costs for the same positions (the cost
 function is called on the same rows); only where the calls run differs.  A
 cost that is NaN or infinite, or a call that raises an :class:`Exception`,
 is a *failure*: its cost becomes ``+inf`` (the worst) and it is counted.
-A value of the wrong shape or type is a programming error and raises.
+A value of the wrong shape or type is a programming error and raises: a cost must
+already be a real number (a Python or numpy int, float or bool, or a 0-d/size-1 array of
+one), so a ``str`` such as ``"1.0"``, ``bytes``, a complex number or any other object is a
+``TypeError`` naming what was returned.
 """
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, Executor
 from dataclasses import dataclass
@@ -21,9 +25,26 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 
+def _check_numeric(arr: NDArray[Any], value: Any, where: str) -> None:
+    """Refuse a returned value whose array is not of a real numeric (or bool) dtype.
+
+    ``np.asarray("1.0", dtype=float)`` parses the string, and an object array may hold
+    anything: the cost must already be a number (numpy real dtypes, or objects that are
+    :class:`numbers.Real`), so strings, bytes, other objects and complex values are a
+    ``TypeError`` naming what was returned.
+    """
+    if arr.dtype.kind == "O" and all(
+        isinstance(item, numbers.Real) and not isinstance(item, (str, bytes)) for item in arr.flat
+    ):
+        return  # e.g. fractions.Fraction
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{where} must return a real number, got {type(value).__name__}: {value!r}")
+
+
 def _scalar(value: Any, where: str) -> float:
     """Convert one returned cost to float, raising on a wrong shape or type."""
     try:
+        _check_numeric(np.asarray(value), value, where)
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise TypeError(
@@ -130,10 +151,12 @@ class Evaluator:
                 raise
             return np.full(n, np.nan)
         try:
+            _check_numeric(np.asarray(value), value, "a vectorized fun")
             arr = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise TypeError(
-                f"a vectorized fun must return an array of real numbers, got {type(value).__name__}"
+                f"a vectorized fun must return an array of real numbers, got "
+                f"{type(value).__name__}: {value!r}"
             ) from exc
         if arr.shape != (n,):
             raise ValueError(

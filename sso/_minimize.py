@@ -102,6 +102,15 @@ def _parse_bounds(bounds: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
         raise ValueError(
             f"bounds must have low < high; variable {i} has ({arr[i, 0]}, {arr[i, 1]})"
         )
+    with np.errstate(over="ignore"):
+        span = arr[:, 1] - arr[:, 0]
+    bad = np.flatnonzero(~np.isfinite(span))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(
+            f"bounds of variable {i}, ({arr[i, 0]}, {arr[i, 1]}), have a span high - low that "
+            f"overflows to {span[i]}: the span must be finite (below {np.finfo(float).max:.4g})"
+        )
     return tuple(map(float, arr[:, 0])), tuple(map(float, arr[:, 1]))
 
 
@@ -166,12 +175,40 @@ class _State:
         return {"signature": signature, "state": d}
 
     @classmethod
-    def from_payload(cls, payload: dict[str, Any]) -> _State:
-        """Inverse of :meth:`to_payload`."""
-        d = dict(payload["state"])
-        bitgen = getattr(np.random, d.pop("rng_class"))()
-        bitgen.state = d.pop("rng_state")
-        return cls(rng=np.random.Generator(bitgen), **d)
+    def from_payload(cls, payload: dict[str, Any], settings: Settings) -> _State:
+        """Inverse of :meth:`to_payload`.
+
+        Raises
+        ------
+        ValueError
+            If the state is not one that :meth:`to_payload` writes for ``settings``
+            (missing or extra fields, an unknown generator, wrong shapes).
+        """
+        try:
+            d = dict(payload["state"])
+            name = d.pop("rng_class")
+            bitgen_class = getattr(np.random, name, None) if isinstance(name, str) else None
+            if not (
+                isinstance(bitgen_class, type) and issubclass(bitgen_class, np.random.BitGenerator)
+            ):
+                raise ValueError(f"rng_class {name!r} is not a numpy BitGenerator")
+            bitgen = bitgen_class()
+            bitgen.state = d.pop("rng_state")
+            state = cls(rng=np.random.Generator(bitgen), **d)
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise ValueError(f"{type(exc).__name__}: {exc}") from exc
+        n, dim = settings.n_spiders, settings.dim
+        x, j = np.asarray(state.x), np.asarray(state.j)
+        if x.shape != (n, dim) or j.shape != (n,):
+            raise ValueError(
+                f"population of shape {x.shape} and costs of shape {j.shape}, expected "
+                f"({n}, {dim}) and ({n},)"
+            )
+        if isinstance(state.n_f, bool) or not isinstance(state.n_f, (int, np.integer)):
+            raise ValueError(f"n_f={state.n_f!r} is not an integer")
+        if not 1 <= state.n_f < n:
+            raise ValueError(f"n_f={state.n_f!r} is not a female count in [1, {n - 1}]")
+        return state
 
     def history(self, dim: int) -> SSOHistory:
         """Assemble the history arrays."""
@@ -395,12 +432,17 @@ def minimize(
     Raises
     ------
     ValueError
-        Before any evaluation, for bounds that are not finite or have
-        ``low >= high``, ``n_spiders < 2`` and other invalid settings, or a
-        checkpoint made with other settings; at the first evaluation, for a
-        ``fun`` that returns a wrong shape.
+        Before any evaluation, for bounds that are not finite, have
+        ``low >= high`` or a span ``high - low`` that overflows (e.g.
+        ``(-1e308, 1e308)``), ``n_spiders < 2`` and other invalid settings,
+        a checkpoint made with other settings, or a checkpoint whose
+        signature matches but whose state is corrupt (the message names the
+        file); at the first evaluation, for a ``fun`` that returns a wrong
+        shape.
     TypeError
-        For a ``fun`` that returns something that is not a real number.
+        For a ``fun`` that returns something that is not a real number: a
+        ``str``, ``bytes`` or other non-numeric object (even ``"1.0"``), or
+        a complex number.
 
     Notes
     -----
@@ -523,7 +565,13 @@ def minimize(
                     f"checkpoint {os.fspath(checkpoint)} was made with other settings: "
                     f"{payload.get('signature')} != {signature}"
                 )
-            state = _State.from_payload(payload)
+            try:
+                state = _State.from_payload(payload, settings)
+            except ValueError as exc:
+                raise ValueError(
+                    f"checkpoint {os.fspath(checkpoint)} is corrupt (its signature matches but "
+                    f"its state cannot be restored: {exc}); delete it to start afresh"
+                ) from exc
     nfev_start = state.nfev if state is not None else 0
     if state is None:
         state = search.initial(np.random.default_rng(seed))

@@ -107,3 +107,57 @@ def test_changed_input_reruns_only_what_depends_on_it(quick_build):
     plan = _make("-n", "report", "QUICK=1", f"BUILD={quick_build}").stdout
     assert "it2rrr render" in plan
     assert "it2rrr figures" not in plan and "it2rrr tables" not in plan
+
+
+def _numbers(results: dict) -> dict:
+    """results.json without what legitimately differs between two builds (times, folders)."""
+    volatile = ("wall_time", "build_dir", "provenance", "rollouts_per_s")
+
+    def strip(obj):
+        if isinstance(obj, dict):
+            return {k: strip(v) for k, v in obj.items() if not any(w in k for w in volatile)}
+        if isinstance(obj, list):
+            return [strip(v) for v in obj]
+        return obj
+
+    return strip(results)
+
+
+def _make_killed_at(build: Path, marker: str) -> None:
+    """Start make report QUICK=1 and SIGKILL its whole process group once ``marker`` shows."""
+    import os
+    import signal
+
+    process = subprocess.Popen(
+        ["make", "--no-print-directory", "-o", VENV_STAMP, "report", "QUICK=1", f"BUILD={build}"],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        start_new_session=True,
+    )  # fmt: skip
+    try:
+        for line in process.stdout:
+            if marker in line:
+                break
+        os.killpg(process.pid, signal.SIGKILL)  # the harshest interruption: no cleanup at all
+    finally:
+        process.wait(timeout=60)
+        process.stdout.close()
+
+
+def test_a_killed_make_report_reruns_to_the_same_results(quick_build):
+    build = Path(tempfile.mkdtemp(prefix="it2rrr-report-killed-"))
+    try:
+        _make_killed_at(build, "it2rrr tune --controller it2")  # mid-tuning
+        assert not (build / "results.json").exists()
+        done = _make("report", "QUICK=1", f"BUILD={build}")
+        assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
+        (build / "index.html").unlink()
+        _make_killed_at(build, "it2rrr render")  # mid-render
+        assert not (build / "index.html").exists()
+        done = _make("report", "QUICK=1", f"BUILD={build}")
+        assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
+        assert (build / "index.html").exists()
+        ours = json.loads((build / "results.json").read_text())
+        reference = json.loads((quick_build / "results.json").read_text())
+        assert _numbers(ours) == _numbers(reference)
+    finally:
+        shutil.rmtree(build, ignore_errors=True)

@@ -204,3 +204,14 @@ def test_ripple_limited_cost_penalises_chattering_only():
     assert _cost(chattering, name) == pytest.approx(_cost(chattering) * ripple / 0.05)
     with pytest.raises(ValueError, match="ripple_limit"):
         _cost(smooth, name, ripple_limit=0.0)
+
+
+def test_negative_gains_are_refused_through_the_python_api():
+    # All-negative gains would give results bit-identical to all-positive ones (the FLC is
+    # odd): the registered controllers' simulators refuse them, as the CLI does.
+    sim = make_simulator("pd", SCENARIOS["I"], duration=0.01)
+    with pytest.raises(ValueError, match="K_p1 = -30.0 is negative"):
+        sim.simulate(-np.asarray(HAND_PICKED))
+    with pytest.raises(ValueError, match="negative"):
+        sim.simulate_batch(np.array([HAND_PICKED, [-1.0] + HAND_PICKED[1:]]))
+    assert sim.simulate(HAND_PICKED).feasible
