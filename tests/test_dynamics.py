@@ -27,9 +27,21 @@ CENTRE = np.array([0.135, 0.30])
 
 coordinates = st.floats(-0.1, 0.1)
 points = st.tuples(coordinates, coordinates).map(lambda d: CENTRE + np.array(d))
-velocities = st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)).map(np.array)
-accelerations = st.tuples(st.floats(-15.0, 15.0), st.floats(-15.0, 15.0)).map(np.array)
-torques = st.tuples(*[st.floats(-3.0, 3.0)] * 3).map(np.array)
+
+
+def physical(low: float, high: float) -> st.SearchStrategy[float]:
+    """Floats in [low, high], with magnitudes below 1e-12 (no physical meaning) set to 0.
+
+    Hypothesis otherwise draws values such as 7e-294, whose products underflow to
+    subnormal numbers: two exact forms then differ at 1e-7 relative for reasons of
+    floating point, not of mechanics.
+    """
+    return st.floats(low, high).map(lambda x: 0.0 if abs(x) < 1e-12 else x)
+
+
+velocities = st.tuples(physical(-0.5, 0.5), physical(-0.5, 0.5)).map(np.array)
+accelerations = st.tuples(physical(-15.0, 15.0), physical(-15.0, 15.0)).map(np.array)
+torques = st.tuples(*[physical(-3.0, 3.0)] * 3).map(np.array)
 
 SETTINGS = settings(max_examples=30, deadline=None)
 
@@ -276,7 +288,7 @@ def test_joint_space_coriolis_matrix_reproduces_bias_and_paper_terms():
 # ---------------------------------------------------------------------------- inverse dynamics
 @ROBOTS
 @SETTINGS
-@given(p=points, v=velocities, a=accelerations, preload=st.floats(-2.0, 2.0))
+@given(p=points, v=velocities, a=accelerations, preload=physical(-2.0, 2.0))
 def test_inverse_then_forward_dynamics_returns_the_acceleration(robot, p, v, a, preload):
     assume(well_conditioned(robot, p))
     tau = as_vector(robot.inverse_dynamics(p, v, a, preload))
