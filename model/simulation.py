@@ -21,17 +21,24 @@ infeasible: failure is an outcome, not an exception, so one bad member never spo
 from __future__ import annotations
 
 import itertools
-import os
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+from model._workers import _shared_executor, _Slot, default_workers
+from model.closed_loop import (
+    LoopSettings,
+    _check_law,
+    _desired_joints,
+    _flat,
+    _rollout_function,
+    build_step,
+    computed_torque_law,
+)
 from model.codegen import compile_function
-from model.integrator import rk4_step
 from model.metrics import batch_tracking_metrics
 from model.trajectory import WaypointTrajectory
 
@@ -44,165 +51,6 @@ __all__ = [
     "default_workers",
     "RolloutEvaluationError",
 ]
-
-
-@dataclass(frozen=True)
-class LoopSettings:
-    """Settings of the sampled closed loop.
-
-    Parameters
-    ----------
-    control_period : float
-        Sampling period of the controller, s; the paper's 0.5 ms.
-    substeps : int
-        RK4 substeps per control period. One is enough: doubling it changes every
-        metric of the paper's scenarios by less than 1e-6 relative (see the substep study
-        in ``tests/test_simulation.py`` and the README).
-    min_singularity_margin : float
-        Smallest admissible ``min_i |sin(theta_b_i - theta_a_i)|`` (a chain stretched
-        or folded flat); below it the rollout stops as infeasible. 0.05 is about 2.9 deg.
-    max_speed : float
-        End-effector speed, m/s, above which the rollout is declared diverged (the paper's
-        robot moves at 0.3 m/s at most).
-    """
-
-    control_period: float = 5e-4
-    substeps: int = 1
-    min_singularity_margin: float = 0.05
-    max_speed: float = 20.0
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.control_period) and self.control_period > 0):
-            raise ValueError(f"control_period must be > 0 s, got {self.control_period!r}")
-        if int(self.substeps) != self.substeps or self.substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {self.substeps!r}")
-        if not (0.0 <= self.min_singularity_margin < 1.0):
-            raise ValueError(
-                f"min_singularity_margin must lie in [0, 1), got {self.min_singularity_margin!r}"
-            )
-        if not (self.max_speed > 0):
-            raise ValueError(f"max_speed must be > 0 m/s, got {self.max_speed!r}")
-
-
-def _wrap(angle: ca.SX) -> ca.SX:
-    return ca.atan2(ca.sin(angle), ca.cos(angle))
-
-
-def build_step(robot, control_law: ca.Function, settings: LoopSettings) -> ca.Function:
-    """One control period of the closed loop, as an SX Function.
-
-    Parameters
-    ----------
-    robot : model.Robot3RRR
-        Supplies ``inverse_kinematics``, ``jacobians``, ``singularity_margin`` and
-        ``state_derivative``.
-    control_law : casadi.Function
-        ``(e, de, gains) -> tau``, see the module docstring.
-    settings : LoopSettings
-        Sampling period, substeps and failure thresholds.
-
-    Returns
-    -------
-    casadi.Function
-        ``step(x, theta_d, dtheta_d, desired, d, gains) -> (x_next, p, theta_a, tau, alive)``
-        with ``x = [p; v; alive]`` (5,): position (m), velocity (m/s) and a 0/1 flag;
-        ``desired = [p_d; v_d; a_d]`` (6,) the desired end-effector motion; the other outputs
-        describe the state at the start of the period.
-    """
-    _check_law(control_law)
-    n_gains = control_law.size1_in(2)
-    x = ca.SX.sym("x", 5)
-    theta_d = ca.SX.sym("theta_d", 3)
-    dtheta_d = ca.SX.sym("dtheta_d", 3)
-    desired = ca.SX.sym("desired", 6)
-    d = ca.SX.sym("d", 3)
-    gains = ca.SX.sym("gains", n_gains)
-    p, v, alive = x[0:2], x[2:4], x[4]
-    theta_a, _ = robot.inverse_kinematics(p)
-    j_a, _ = robot.jacobians(p)
-    e = _wrap(theta_d - theta_a)
-    de = dtheta_d - j_a @ v
-    if control_law.n_in() == 4:
-        tau = control_law(e, de, gains, ca.vertcat(p, v, desired))
-    else:
-        tau = control_law(e, de, gains)
-    # The dynamics as a call, not inlined into each of RK4's four stages: the generated C
-    # holds them once and the step stays in the instruction cache (bit-identical results;
-    # a 6,000-step IT2 rollout about 17 ms against 22 ms with the stages inlined).
-    ode = robot.state_derivative
-    ode = ca.Function(
-        f"{ode.name()}_call", ode.sx_in(), ode.call(ode.sx_in()), ode.name_in(),
-        ode.name_out(), {"never_inline": True},
-    )  # fmt: skip
-    integrate = rk4_step(ode, settings.substeps)
-    x_new = integrate(x[0:4], tau + d, settings.control_period)
-    margin, _ = robot.singularity_margin(x_new[0:2])
-    speed2 = ca.sumsqr(x_new[2:4])
-    # Comparisons with NaN are false, so a NaN anywhere also ends the rollout here.
-    ok = alive * (margin > settings.min_singularity_margin) * (speed2 < settings.max_speed**2)
-    x_next = ca.vertcat(ca.if_else(ok, x_new, x[0:4]), ok)
-    return ca.Function(
-        "closed_loop_step",
-        [x, theta_d, dtheta_d, desired, d, gains],
-        [x_next, p, theta_a, tau, alive],
-        ["x", "theta_d", "dtheta_d", "desired", "d", "gains"],
-        ["x_next", "p", "theta_a", "tau", "alive"],
-    )
-
-
-def computed_torque_law(robot) -> ca.Function:
-    """A task-space computed-torque law: the model-based baseline.
-
-    ``tau = inverse_dynamics(p, v, a_d + k_p (p_d - p) + k_d (v_d - v))``, the minimum-norm
-    torques that give the end-effector the commanded acceleration, so that with an exact
-    model and continuous control the error obeys ``e'' + k_d e' + k_p e = 0``.
-
-    Parameters
-    ----------
-    robot : model.Robot3RRR
-        The model the law inverts (it may differ from the simulated plant).
-
-    Returns
-    -------
-    casadi.Function
-        ``(e, de, gains, context) -> tau`` with ``gains = [k_p (1/s^2), k_d (1/s)]`` and
-        ``context = [p; v; p_d; v_d; a_d]`` (see the module docstring); ``e`` and ``de`` are
-        unused.
-    """
-    e, de = ca.SX.sym("e", 3), ca.SX.sym("de", 3)
-    gains, context = ca.SX.sym("gains", 2), ca.SX.sym("context", 10)
-    p, v, p_d, v_d, a_d = (context[i : i + 2] for i in range(0, 10, 2))
-    command = a_d + gains[0] * (p_d - p) + gains[1] * (v_d - v)
-    tau = robot.inverse_dynamics(p, v, command, 0.0)
-    return ca.Function(
-        "computed_torque", [e, de, gains, context], [tau], ["e", "de", "gains", "context"], ["tau"]
-    )
-
-
-def _check_law(control_law: ca.Function) -> None:
-    if not isinstance(control_law, ca.Function):
-        raise TypeError(f"control_law must be a casadi.Function, got {type(control_law)!r}")
-    if control_law.n_in() not in (3, 4) or control_law.n_out() < 1:
-        raise ValueError(
-            "control_law must take (e, de, gains) or (e, de, gains, context) and return tau "
-            f"first, got inputs {control_law.name_in()} and outputs {control_law.name_out()}"
-        )
-    if control_law.n_in() == 4 and control_law.sparsity_in(3).shape != (10, 1):
-        raise ValueError(
-            "control_law input 3 (context) must have shape (10, 1), "
-            f"got {control_law.sparsity_in(3).shape}"
-        )
-    for i, name in enumerate(("e", "de")):
-        if control_law.sparsity_in(i).shape != (3, 1):
-            raise ValueError(
-                f"control_law input {i} ({name}) must have shape (3, 1), "
-                f"got {control_law.sparsity_in(i).shape}"
-            )
-    if control_law.sparsity_out(0).shape != (3, 1):
-        raise ValueError(
-            f"control_law output 0 (tau) must have shape (3, 1), "
-            f"got {control_law.sparsity_out(0).shape}"
-        )
 
 
 @dataclass(frozen=True)
@@ -253,72 +101,6 @@ Disturbance = Callable[[np.ndarray], np.ndarray]
 
 class RolloutEvaluationError(RuntimeError):
     """The compiled rollout returned a non-zero status (CasADi's evaluation failed)."""
-
-
-def default_workers() -> int:
-    """Cores this process may run on (its CPU affinity), the default worker count."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-# Creating CasADi objects (SX/MX/DM, Functions, FunctionBuffers) is not thread-safe:
-# every creation this module does from a possibly concurrent caller happens under this lock.
-# Evaluating a compiled Function through a FunctionBuffer is thread-safe (each buffer has its
-# own work memory) and releases the GIL, so rollouts run in parallel in plain threads.
-_CASADI_LOCK = threading.Lock()
-_EXECUTOR_LOCK = threading.Lock()
-_executor: ThreadPoolExecutor | None = None
-_executor_size = 0
-
-
-def _shared_executor(size: int) -> ThreadPoolExecutor:
-    """A process-wide pool of at least ``size`` idle threads, created on first use.
-
-    Its threads only wait for rollouts and are joined by ``concurrent.futures`` at
-    interpreter exit; a forked child starts without one (see ``_forget_executor``).
-    """
-    global _executor, _executor_size
-    with _EXECUTOR_LOCK:
-        if _executor is None or _executor_size < size:
-            old = _executor
-            _executor = ThreadPoolExecutor(max_workers=size, thread_name_prefix="it2rrr-rollout")
-            _executor_size = size
-            if old is not None:
-                old.shutdown(wait=False)  # lets the rollouts it already runs finish
-        return _executor
-
-
-def _forget_executor() -> None:
-    global _executor, _executor_size, _EXECUTOR_LOCK
-    _executor, _executor_size, _EXECUTOR_LOCK = None, 0, threading.Lock()
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_forget_executor)
-
-
-class _Slot:
-    """One FunctionBuffer of the rollout, bound once to arrays it owns.
-
-    The buffer keeps raw pointers, so it only ever points at this slot's arrays (the
-    constant inputs, its ``gains`` and its outputs, one rollout in CasADi's layout: (N, k)
-    row-major is (k, N) column-major): no pointer outlives the array it points into.
-    """
-
-    def __init__(self, function: ca.Function, constants: tuple[np.ndarray, ...], n_gains: int):
-        n_steps = constants[1].shape[0]
-        self.constants = constants
-        self.gains = np.zeros(n_gains)
-        self.p, self.theta, self.tau = (np.empty((n_steps, k)) for k in (2, 3, 3))
-        self.alive = np.empty(n_steps)
-        with _CASADI_LOCK:
-            self.buffer, self.evaluate = function.buffer()
-        for i, array in enumerate((*constants, self.gains)):
-            self.buffer.set_arg(i, memoryview(array))
-        for i, array in enumerate((self.p, self.theta, self.tau, self.alive)):
-            self.buffer.set_res(i, memoryview(array))
 
 
 class ClosedLoopSimulator:
@@ -631,75 +413,3 @@ class ClosedLoopSimulator:
                 )
             results.append(result)
         return results
-
-
-def _flat(value) -> np.ndarray:
-    return np.asarray(value, dtype=float).ravel()
-
-
-def _unreachable_reason(robot, point: np.ndarray) -> str:
-    """Which chain of ``robot`` cannot reach ``point`` (m), or '' if all reach it."""
-    params = getattr(robot, "params", None)
-    if params is None:
-        return ""
-    reach = params.active_link_length + params.passive_link_length
-    hole = abs(params.active_link_length - params.passive_link_length)
-    for chain, distance in enumerate(np.linalg.norm(point - params.base_array, axis=1)):
-        if distance > reach:
-            return (
-                f": chain {chain + 1} cannot reach it (|p - A{chain + 1}| = {distance:.6g} m "
-                f"> L_a + L_b = {reach:.6g} m)"
-            )
-        if distance < hole:
-            return (
-                f": chain {chain + 1} cannot reach it (|p - A{chain + 1}| = {distance:.6g} m "
-                f"< |L_a - L_b| = {hole:.6g} m)"
-            )
-    return ""
-
-
-def _desired_joints(
-    robot, t: np.ndarray, p_d: np.ndarray, v_d: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Desired joint angles and rates; ValueError at the first desired point out of reach.
-
-    The singularity margin is NaN where any chain cannot reach the point, and 0 on a
-    singularity; the first sample (in time) with either is named, with its time ``t`` (s).
-    """
-    margin, _ = robot.singularity_margin.map(p_d.shape[0])(p_d.T)
-    margin = _flat(margin)
-    unreachable = ~(margin > 0.0)  # NaN (a chain out of reach) or exactly singular
-    if np.any(unreachable):
-        bad = int(np.argmax(unreachable))  # the first one in time
-        point = tuple(float(c) for c in p_d[bad])
-        raise ValueError(
-            f"the robot cannot follow the desired trajectory: it leaves the workspace at "
-            f"t = {t[bad]:.6g} s, p_d = {point} m (singularity margin {margin[bad]:.3g})"
-            f"{_unreachable_reason(robot, p_d[bad])}"
-        )
-    theta, _ = robot.inverse_kinematics.map(p_d.shape[0])(p_d.T)
-    j_a, _ = robot.jacobians.map(p_d.shape[0])(p_d.T)
-    j_a = np.asarray(j_a).reshape(3, p_d.shape[0], 2)  # horzcat of (3, 2) blocks
-    dtheta = np.einsum("ikj,kj->ki", j_a, v_d)
-    return np.asarray(theta).T, dtheta
-
-
-def _rollout_function(step: ca.Function, n_steps: int, n_gains: int) -> ca.Function:
-    # The constant inputs are passed once and repeated inside the graph (see the notes).
-    accumulate = step.mapaccum("closed_loop_steps", n_steps)
-    x0 = ca.MX.sym("x0", 4)
-    theta_d = ca.MX.sym("theta_d", 3, n_steps)
-    dtheta_d = ca.MX.sym("dtheta_d", 3, n_steps)
-    desired = ca.MX.sym("desired", 6, n_steps)
-    d = ca.MX.sym("d", 3, n_steps)
-    gains = ca.MX.sym("gains", n_gains)
-    _, p, theta, tau, alive = accumulate(
-        ca.vertcat(x0, 1), theta_d, dtheta_d, desired, d, ca.repmat(gains, 1, n_steps)
-    )
-    return ca.Function(
-        f"closed_loop_rollout_{n_steps}",
-        [x0, theta_d, dtheta_d, desired, d, gains],
-        [p, theta, tau, alive],
-        ["x0", "theta_d", "dtheta_d", "desired", "d", "gains"],
-        ["p", "theta_a", "tau", "alive"],
-    )
