@@ -131,38 +131,38 @@ def tuning_table(inputs: BuildInputs) -> dict[str, Any]:
     )
 
 
-def _sources(inputs: BuildInputs) -> list[tuple[str, BuildInputs]]:
+def _runs(inputs: BuildInputs) -> list[tuple[dict[str, Any], Any]]:
+    """Every simulation, ours and (when run) with the paper's gains, with its row keys."""
     sources = [("ours (tuned)", inputs)]
     with_paper = inputs.with_paper_gains()
     if with_paper is not None:
         sources.append(("paper (Tables 3-4)", with_paper))
-    return sources
+    return [
+        ({"gains": name, "controller": label(c), "case": k}, source.sim(c, k))
+        for name, source in sources
+        for c in source.controllers
+        for k in CASES
+    ]
+
+
+#: The columns that name a simulation in the tables of :func:`_runs`.
+RUN_COLUMNS = [
+    col("gains", "Gains", None),
+    col("controller", "Controller", None),
+    col("case", "Case", None),
+    col("feasible", "Feasible", None),
+]
 
 
 def feasibility_table(inputs: BuildInputs) -> dict[str, Any]:
     """Return whether each simulation stayed feasible (and why not)."""
     rows = [
-        {
-            "gains": name,
-            "controller": label(c),
-            "case": k,
-            "feasible": bool(source.sim(c, k).record.feasible),
-            "reason": source.sim(c, k).record.reason,
-            "wall_time_s": source.sim(c, k).record.wall_time_s,
-        }
-        for name, source in _sources(inputs)
-        for c in source.controllers
-        for k in CASES
-    ]
-    columns = [
-        col("gains", "Gains", None),
-        col("controller", "Controller", None),
-        col("case", "Case", None),
-        col("feasible", "Feasible", None),
-        col("reason", "Reason", None),
-        col("wall_time_s", "Wall time", "s"),
-    ]
-    return table("feasibility", "Simulations", columns, rows)  # fmt: skip
+        {**keys, "feasible": bool(run.record.feasible), "reason": run.record.reason,
+         "wall_time_s": run.record.wall_time_s}
+        for keys, run in _runs(inputs)
+    ]  # fmt: skip
+    columns = [*RUN_COLUMNS, col("reason", "Reason", None), col("wall_time_s", "Wall time", "s")]
+    return table("feasibility", "Simulations", columns, rows)
 
 
 def summary(run: Any) -> dict[str, Any]:
@@ -189,19 +189,8 @@ SUMMARY_COLUMNS = [col("rmse_x", "RMSE x", "mm"), col("rmse_y", "RMSE y", "mm"),
 
 def gains_comparison_table(inputs: BuildInputs) -> dict[str, Any]:
     """Return our model under our tuned gains beside our model under the paper's own gains."""
-    rows = [
-        {"gains": name, "controller": label(c), "case": k, **summary(source.sim(c, k))}
-        for name, source in _sources(inputs)
-        for c in source.controllers
-        for k in CASES
-    ]
-    columns = [
-        col("gains", "Gains", None),
-        col("controller", "Controller", None),
-        col("case", "Case", None),
-        col("feasible", "Feasible", None),
-        *SUMMARY_COLUMNS,
-    ]
+    rows = [{**keys, **summary(run)} for keys, run in _runs(inputs)]
+    columns = [*RUN_COLUMNS, *SUMMARY_COLUMNS]
     notes = [
         "'paper' rows: the paper's own tuned gains (its Tables 3-4) simulated on our model, "
         "without any tuning; they show whether the paper's ranking depends on its gains "
