@@ -37,10 +37,10 @@ clean:
 # The report pipeline (make report, make export) lives beside the report code.
 -include reports/report.mk
 
-# The statistical study (reports/studies/$(STUDY).toml) into reports/build/study/$(STUDY):
+# The statistical study (reports/study/specs/$(STUDY).toml) into reports/build/study/$(STUDY):
 #   make study [STUDY=default] [SCHEDULER=tcp://host:8786] [WORKERS=N]
 STUDY ?= default
 .PHONY: study
 study: $(STAMP)
-	$(IT2RRR) study --spec reports/studies/$(STUDY).toml \
+	$(IT2RRR) study --spec reports/study/specs/$(STUDY).toml \
 		$(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(WORKERS),--workers $(WORKERS))

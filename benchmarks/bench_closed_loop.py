@@ -14,9 +14,10 @@ import time
 import numpy as np
 
 from benchmarks.timing import best_of
-from reports.controllers import CONTROLLERS
-from reports.numpy_loop import simulate_numpy
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.registry import CONTROLLERS
+from reports.control.simulators import make_simulator
+from reports.verify.numpy_loop import simulate_numpy
 
 FUZZY = [name for name, spec in CONTROLLERS.items() if spec.fuzzy is not None]
 

@@ -13,9 +13,10 @@ import os
 import numpy as np
 
 from benchmarks.timing import best_of
-from reports.conditions import IDEAL, load_conditions
-from reports.controllers import CONTROLLERS
-from reports.scenarios import load_config, make_simulator
+from reports.config.conditions import IDEAL, load_conditions
+from reports.config.scenarios import load_config
+from reports.control.registry import CONTROLLERS
+from reports.control.simulators import make_simulator
 
 GAINS = np.array([30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0])
 FOU = np.array([0.2, 0.8, 0.2, 0.8])

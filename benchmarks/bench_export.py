@@ -10,8 +10,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from reports.controllers import CONTROLLERS, controller
-from reports.records import TuneRecord
+from reports.control.registry import CONTROLLERS, controller
+from reports.records.typed import TuneRecord
 from reports.stages.export import export
 
 FUZZY = [name for name, spec in CONTROLLERS.items() if spec.fuzzy is not None]

@@ -7,11 +7,11 @@ with the rule base as arrays (a one-hot consequent matrix). It simulates exactly
 compiled rollout (:class:`model.simulation.ClosedLoopSimulator`) does: the same desired
 joint trajectory, disturbance sampled at mid-period, error ``desired - measured`` wrapped
 by ``atan2(sin, cos)`` and fed to Table 1 with the minus sign (see
-:mod:`reports.controllers`), RK4 with the torque held over each control period, and the
+:mod:`reports.control.registry`), RK4 with the torque held over each control period, and the
 same failure detection (a member that leaves the workspace, nears a singularity or
 diverges is frozen and flagged).
 
-Reused, as :mod:`reports.numpy_loop` does: the robot equations of
+Reused, as :mod:`reports.verify.numpy_loop` does: the robot equations of
 :mod:`model.reference_numpy` (already vectorised over a leading axis), the triangle
 formula :func:`fuzzy.sets.triangle`, and :func:`fuzzy.reference.centroid` and
 :func:`fuzzy.reference.reduce_closed_form` (the exact Karnik-Mendel interval over every
@@ -41,9 +41,11 @@ from fuzzy.reference import centroid, reduce_closed_form
 from fuzzy.sets import output_grid, triangle
 from model import reference_numpy as robot_reference
 from model.parameters import RobotParameters
-from reports.controllers import GAIN_NAMES, controller
-from reports.numpy_loop import loop_inputs
-from reports.scenarios import Scenario, load_config, make_simulator
+from reports.config.scenarios import Scenario, load_config
+from reports.control.laws import GAIN_NAMES
+from reports.control.registry import controller
+from reports.control.simulators import make_simulator
+from reports.verify.numpy_loop import loop_inputs
 
 __all__ = ["simulate_numpy_batch", "main"]
 
@@ -74,7 +76,7 @@ class _BatchFLC:
     ----------
     kind : {"t1", "it2"}
         Which registered controller; its settings come from
-        ``reports.controllers.controller(kind).fuzzy().settings``.
+        ``reports.control.registry.controller(kind).fuzzy().settings``.
     """
 
     def __init__(self, kind: str) -> None:
@@ -192,7 +194,7 @@ def simulate_numpy_batch(
             diff = theta_d[k] - theta
             e = np.arctan2(np.sin(diff), np.cos(diff))  # wrapped as the compiled step does
             de = dtheta_d[k] - dtheta
-            # Table 1 is written for measured - desired (see reports.controllers).
+            # Table 1 is written for measured - desired (see reports.control.registry).
             tau = k_o * flc(np.clip(-k_p * e, -1.0, 1.0), np.clip(-k_d * de, -1.0, 1.0))
             p_out[:, k], theta_out[:, k], tau_out[:, k], alive_out[:, k] = (
                 x[:, 0:2],

@@ -4,7 +4,7 @@ Rows (2-core machine): the compiled FLC calls (K = 101), one IT2 rollout with it
 one core, a batch of 30 IT2 rollouts on 2 cores and its parallel efficiency, one IT2 SSO
 tuning with the paper's budget (30 spiders x 30 iterations), and the ratios against a
 vectorised NumPy batch of the same loop (``benchmarks/bench_numpy_batch.py``) and against the
-plain loop a user would write with pyit2fls as the controller (``reports.numpy_loop`` with
+plain loop a user would write with pyit2fls as the controller (``reports.verify.numpy_loop`` with
 pyit2fls, timed on 0.3 s and scaled to the 6,000 steps). Wall times are best-of-N; the CPU
 time of the parallel rows is printed beside them, so a run disturbed by other load shows.
 """
@@ -19,9 +19,11 @@ from benchmarks.bench_fuzzy import compiled_call_seconds, pyit2fls_systems
 from benchmarks.bench_numpy_batch import simulate_numpy_batch
 from benchmarks.timing import best_of
 from fuzzy import IT2Controller, T1Controller
-from reports.numpy_loop import simulate_numpy
+from reports.config.costs import cost
+from reports.config.scenarios import load_config
+from reports.control.simulators import make_simulator
 from reports.optimizers import minimize
-from reports.scenarios import cost, load_config, make_simulator
+from reports.verify.numpy_loop import simulate_numpy
 
 GAINS = np.array([30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0])
 BATCH = np.tile(GAINS, (30, 1)) * np.linspace(0.5, 1.5, 30)[:, None]

@@ -30,7 +30,7 @@ Scaling convention
 ------------------
 The file is the normalised controller; the tuned joint is
 ``u = K_o * FIS(sat(K_p * e), sat(K_d * de))`` with ``e = theta_measured - theta_desired``
-(rad, Table 1's sign, see :mod:`reports.controllers`), ``de`` its rate (rad/s) and ``u`` the
+(rad, Table 1's sign, see :mod:`reports.control.laws`), ``de`` its rate (rad/s) and ``u`` the
 torque (N m) -- in Simulink, Gain blocks around a Fuzzy Logic Controller block. The gains are
 written as comment lines, which MATLAB's ``readfis`` skips (``%`` in the first column)::
 
@@ -70,15 +70,12 @@ from pathlib import Path
 from typing import Any
 
 from fuzzy.controllers import IT2Settings
+from fuzzy.fis_reader import FisFormatError, _note, _read_rules, _read_variable, _Reader
 from fuzzy.interchange import (
     GAIN_KEYS,
     build_controller,
-    build_partition,
     extension_values,
-    finite_number,
-    format_errors,
     lags_of,
-    lower_triangle,
     read_text,
 )
 from fuzzy.interchange import InterchangeController as InterchangeController  # re-exported
@@ -100,10 +97,6 @@ _MATLAB_DEFAULT_POINTS = 101
 #: Our notes' names for the values of :func:`fuzzy.interchange.extension_values` (else the key).
 _NOTES = dict(n_points="NumSamplePoints", type_reducer="TypeReducer")
 _NOTES.update(max_iterations="MaxIterations")
-
-
-class FisFormatError(ValueError):
-    """A ``.fis`` text that this reader cannot turn into a controller (message: file:line)."""
 
 
 def _check_text(value: str, what: str) -> str:
@@ -178,175 +171,6 @@ def to_fis(controller: Any, gains: Any = None, name: str = "flc") -> str:
         for c, consequent in enumerate(row):
             lines.append(f"{c + 1} {r + 1}, {out_labels.index(consequent) + 1} (1) : 1")
     return "\n".join(lines) + "\n"
-
-
-# ----------------------------------------------------------------------------- reading
-_SECTION = re.compile(r"^\[(\w+)\]$")
-_KEY = re.compile(r"^(\w+)\s*=\s*(.*)$")
-_NOTE = re.compile(r"^%\s*it2rrr\.(\w+)\s*=\s*(\S+)\s*$")
-_STRING = re.compile(r"^'([^']*)'$")
-_VECTOR = re.compile(r"^\[([^\]]*)\]$")
-_MF = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]\s*(.*)$")
-_TYPE2_TAIL = re.compile(r"^,\s*([^,\[\]\s]+)\s*,\s*(\[[^\]]*\]|[^,\[\]\s]+)$")
-_RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
-
-
-class _Reader:
-    """Line-numbered access to the parsed sections, with errors naming file and line."""
-
-    def __init__(self, text: str, source: str) -> None:
-        self.source = source
-        self.sections: dict[str, dict[str, tuple[str, int]]] = {}
-        self.rules: list[tuple[str, int]] = []
-        self.notes: dict[str, tuple[str, int]] = {}
-        current = None
-        for number, raw in enumerate(text.splitlines(), 1):
-            line = raw.strip()
-            if not line:
-                continue
-            if line.startswith("%"):
-                note = _NOTE.match(line)
-                if note:
-                    self.notes[note.group(1)] = (note.group(2), number)
-                continue
-            header = _SECTION.match(line)
-            if header:
-                current = header.group(1)
-                if current in self.sections:
-                    self.fail(number, f"section [{current}] appears twice")
-                self.sections[current] = {}
-            elif current == "Rules":
-                self.rules.append((line, number))
-            elif current is None:
-                self.fail(number, f"{line!r} comes before any [Section]")
-            else:
-                entry = _KEY.match(line)
-                if not entry:
-                    self.fail(number, f"expected Key=Value in [{current}], got {line!r}")
-                self.sections[current][entry.group(1)] = (entry.group(2).strip(), number)
-
-    def fail(self, line: int | None, message: str):
-        where = self.source if line is None else f"{self.source}:{line}"
-        raise FisFormatError(f"{where}: {message}")
-
-    def section(self, name: str) -> dict[str, tuple[str, int]]:
-        if name not in self.sections:
-            self.fail(None, f"missing section [{name}]")
-        return self.sections[name]
-
-    def value(self, section: str, key: str) -> tuple[str, int]:
-        entries = self.section(section)
-        if key not in entries:
-            self.fail(None, f"[{section}] has no {key}")
-        return entries[key]
-
-    def string(self, section: str, key: str) -> tuple[str, int]:
-        raw, line = self.value(section, key)
-        match = _STRING.match(raw)
-        if not match:
-            self.fail(line, f"{key} must be a quoted string, got {raw!r}")
-        return match.group(1), line
-
-    def integer(self, raw: str, line: int, what: str) -> int:
-        try:
-            return int(raw)
-        except ValueError:
-            self.fail(line, f"{what} must be an integer, got {raw!r}")
-
-    def number(self, raw: str, line: int, what: str) -> float:
-        return finite_number(raw, lambda m: self.fail(line, f"{what} must be {m}, got {raw!r}"))
-
-    def vector(self, raw: str, line: int, what: str) -> list[float]:
-        match = _VECTOR.match(raw.strip())
-        body = match.group(1) if match else raw
-        tokens = body.replace(",", " ").split()
-        return [self.number(t, line, what) for t in tokens]
-
-
-def _read_variable(reader: _Reader, section: str, field: str, it2: bool):
-    """Labels, upper and lower triangles of one [InputN]/[OutputN] section."""
-    raw, line = reader.value(section, "Range")
-    if reader.vector(raw, line, "Range") != [-1.0, 1.0]:
-        reader.fail(line, f"Range must be [-1 1] (the normalised universe of {field}), got {raw}")
-    raw, line = reader.value(section, "NumMFs")
-    n = reader.integer(raw, line, "NumMFs")
-    labels, uppers, lowers = [], [], []
-    for i in range(1, n + 1):
-        raw, line = reader.value(section, f"MF{i}")
-        mf = _MF.match(raw)
-        if not mf:
-            reader.fail(line, f"MF{i} must read 'label':'trimf',[a b c], got {raw!r}")
-        label, shape, params, tail = mf.groups()
-        if shape != "trimf":
-            reader.fail(line, f"MF{i} has MF type {shape!r}; only 'trimf' is supported")
-        abc = reader.vector(params, line, f"MF{i} parameter")
-        if len(abc) != 3:
-            reader.fail(line, f"MF{i}: a trimf has 3 parameters [a b c], got {len(abc)}")
-        with format_errors(FisFormatError, partial(reader.fail, line), f"MF{i}: "):
-            upper = Triangle(*abc)
-            lower = None
-            if it2:
-                extra = _TYPE2_TAIL.match(tail.strip())
-                if not extra:
-                    reader.fail(line, f"MF{i} of a type-2 FIS needs ',Scale,[LagL LagR]'")
-                scale = reader.number(extra.group(1), line, f"MF{i} scale")
-                lags = reader.vector(extra.group(2), line, f"MF{i} lag")
-                lower = lower_triangle(abc, scale, lags)
-            elif tail.strip():
-                reader.fail(line, f"MF{i}: unexpected {tail.strip()!r} after [a b c] (type-1 FIS)")
-        labels.append(label)
-        uppers.append(upper)
-        lowers.append(lower)
-    count_line = reader.value(section, "NumMFs")[1]
-    n_lines = sum(1 for key in reader.section(section) if re.fullmatch(r"MF\d+", key))
-    if n_lines != n:
-        reader.fail(count_line, f"NumMFs={n} but [{section}] has {n_lines} MF lines")
-    fail = partial(reader.fail, count_line)
-    lows = lowers if it2 else None
-    return build_partition(labels, uppers, lows, lambda m: fail(f"the sets of [{section}]: {m}"))
-
-
-def _read_rules(reader: _Reader, parts: dict[str, Any]) -> tuple[tuple[str, ...], ...]:
-    n_e, n_de = len(parts["error"].labels), len(parts["error_rate"].labels)
-    out = parts["output"].labels
-    reader.section("Rules")
-    table: list[list[str | None]] = [[None] * n_e for _ in range(n_de)]
-    for text, line in reader.rules:
-        match = _RULE.match(text)
-        if not match:
-            reader.fail(line, f"a rule reads 'i j, k (weight) : connection', got {text!r}")
-        ante, cons, weight, connection = (g.strip() for g in match.groups())
-        indices = [reader.integer(t, line, "a rule index") for t in ante.split()]
-        consequent = [reader.integer(t, line, "a rule index") for t in cons.split()]
-        if len(indices) != 2 or len(consequent) != 1:
-            reader.fail(line, "a rule needs two input indices and one output index")
-        sizes = (n_e, n_de, len(out))
-        for value, n, what in zip((*indices, *consequent), sizes, ("e", "de", "u"), strict=True):
-            if not 1 <= value <= n:
-                reader.fail(line, f"unknown rule index {value} of {what} (it has MFs 1..{n})")
-        if reader.number(weight, line, "the rule weight") != 1.0:
-            reader.fail(line, f"rule weight {weight}: only weight 1 is supported")
-        if connection != "1":
-            reader.fail(line, f"rule connection {connection}: only 1 (AND) is supported")
-        c, r = indices[0] - 1, indices[1] - 1
-        if table[r][c] is not None:
-            reader.fail(line, f"a second rule for e = MF{c + 1}, de = MF{r + 1}")
-        table[r][c] = out[consequent[0] - 1]
-    raw, line = reader.value("System", "NumRules")
-    if reader.integer(raw, line, "NumRules") != len(reader.rules):
-        reader.fail(line, f"NumRules={raw} but [Rules] has {len(reader.rules)} rules")
-    for r, row in enumerate(table):
-        for c, cell in enumerate(row):
-            if cell is None:
-                reader.fail(None, f"no rule for e = MF{c + 1}, de = MF{r + 1} (a full table)")
-    return tuple(tuple(row) for row in table)  # type: ignore[arg-type]
-
-
-def _note(reader: _Reader, key: str, convert, default: Any = None):
-    if key not in reader.notes:
-        return default
-    raw, line = reader.notes[key]
-    return convert(raw, line, f"it2rrr.{key}")
 
 
 def from_fis(text: str, source: str = "<fis text>") -> InterchangeController:

@@ -33,19 +33,37 @@ Examples
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os
-import shutil
 import subprocess
 import tempfile
-import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
+
+from model.codegen_compiler import _resolve_flags, find_compiler
+from model.codegen_files import STALE_TEMP_SECONDS as STALE_TEMP_SECONDS
+from model.codegen_files import (
+    _atomic_write_text,
+    _remove_stale_temporaries,
+    _temp_path,
+)
+from model.codegen_folders import (
+    _unusable_fallback,
+    _unwritable,
+    default_build_dir,
+    fallback_build_dir,
+)
+from model.codegen_library import (
+    _NOT_CACHED,
+    _cached_problem,
+    _load,
+    _output_problem,
+    _sha256_file,
+)
 
 __all__ = [
     "compile_function",
@@ -68,232 +86,9 @@ NATIVE_FLAGS: tuple[str, ...] = ("-O3", "-march=native")
 _warned_no_compiler = False
 _warned_fallback: set[tuple[str, str]] = set()
 
-#: Temporaries (``.{name}.{random}.tmp``) older than this, in seconds, are left over from a
-#: killed compile and are deleted by the next compile into the same cache.
-STALE_TEMP_SECONDS = 600.0
-_TMP_SUFFIX = ".tmp"
-_NOT_CACHED = "not cached"
-# ELF; Mach-O 32/64-bit, little-endian; Mach-O universal.
-_LIBRARY_MAGIC = (b"\x7fELF", b"\xce\xfa\xed\xfe", b"\xcf\xfa\xed\xfe", b"\xca\xfe\xba\xbe")
-
 
 class CompilerError(RuntimeError):
     """The C compiler failed on CasADi-generated code (its output is in the message)."""
-
-
-def default_build_dir() -> Path:
-    """Return the folder that holds generated code and compiled libraries.
-
-    ``$IT2RRR_BUILD_DIR`` when set; otherwise ``build/codegen`` in the source checkout
-    (the folder holding ``pyproject.toml``), else ``~/.cache/it2rrr/codegen``.
-
-    Returns
-    -------
-    pathlib.Path
-        The folder (not created by this call).
-    """
-    env = os.environ.get("IT2RRR_BUILD_DIR")
-    if env:
-        return Path(env).expanduser().resolve() / "codegen"
-    root = Path(__file__).resolve().parents[1]
-    if (root / "pyproject.toml").is_file():
-        return root / "build" / "codegen"
-    return Path.home() / ".cache" / "it2rrr" / "codegen"
-
-
-@functools.cache
-def find_compiler() -> tuple[str, str] | None:
-    """Locate the system C compiler.
-
-    Returns
-    -------
-    tuple of (str, str) or None
-        Absolute path of ``$CC`` (default ``cc``) and the first line of its ``--version``
-        output, or None when no compiler is found.
-    """
-    path = shutil.which(os.environ.get("CC", "cc"))
-    if path is None:
-        return None
-    try:
-        out = subprocess.run([path, "--version"], capture_output=True, text=True, check=True)
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    version = out.stdout.splitlines()[0] if out.stdout else "unknown"
-    return path, version
-
-
-@functools.cache
-def _native_target(cc_path: str) -> str | None:
-    """What ``-march=native`` means to this compiler here, or None if it rejects the flag."""
-    try:
-        out = subprocess.run(
-            [cc_path, "-march=native", "-Q", "--help=target"],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    for line in out.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and parts[0] == "-march=":
-            return parts[1]
-    return "unknown"  # accepted, but not gcc's report format (e.g. clang)
-
-
-def _resolve_flags(cc_path: str, flags: tuple[str, ...]) -> tuple[tuple[str, ...], str | None]:
-    """Drop ``-march=native`` where the compiler rejects it; return the flags and the target."""
-    if "-march=native" not in flags:
-        return flags, None
-    target = _native_target(cc_path)
-    if target is None:
-        warnings.warn(
-            f"{cc_path} rejects -march=native: compiling for the generic target",
-            RuntimeWarning,
-            stacklevel=3,
-        )
-        return tuple(f for f in flags if f != "-march=native"), None
-    return flags, target
-
-
-def _temp_path(path: Path) -> Path:
-    """Create an empty temporary file beside ``path``, named ``.{name}.{random}.tmp``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=_TMP_SUFFIX)
-    os.close(fd)
-    return Path(tmp)
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = _temp_path(path)
-    try:
-        tmp.write_text(text)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def _sha256_file(path: Path) -> tuple[int, str]:
-    """Size in bytes and SHA-256 (hex) of a file, read in one pass."""
-    digest = hashlib.sha256()
-    size = 0
-    with open(path, "rb") as handle:
-        while chunk := handle.read(1 << 20):
-            digest.update(chunk)
-            size += len(chunk)
-    return size, digest.hexdigest()
-
-
-def _cached_problem(library: Path, manifest_path: Path, key: str) -> str | None:
-    """Why a cached library must not be loaded; None when it matches its manifest.
-
-    Only the manifest and the file's bytes are read: nothing is ``dlopen``-ed, so a
-    truncated or overwritten library is caught before it can crash the process.
-    """
-    try:
-        manifest = json.loads(manifest_path.read_text())
-    except FileNotFoundError:
-        return _NOT_CACHED if not library.exists() else "its manifest.json is missing"
-    except (OSError, ValueError) as exc:
-        return f"its manifest.json is unreadable ({exc})"
-    if not isinstance(manifest, dict) or manifest.get("key_sha256") != key:
-        return "its manifest.json does not describe this cache entry"
-    size, sha = manifest.get("library_size"), manifest.get("library_sha256")
-    if not isinstance(size, int) or not isinstance(sha, str):
-        return "its manifest.json records no library size and SHA-256 (older cache format)"
-    try:
-        actual_size = library.stat().st_size
-        if actual_size != size:
-            return f"it is {actual_size} bytes but its manifest.json records {size}"
-        _, actual_sha = _sha256_file(library)
-    except FileNotFoundError:
-        return "it is missing"
-    except OSError as exc:
-        return f"it is unreadable ({exc})"
-    if actual_sha != sha:
-        return "its SHA-256 differs from the one in its manifest.json"
-    return None
-
-
-def _output_problem(path: Path) -> str | None:
-    """Why a freshly compiled file is not a shared library (checked before any dlopen)."""
-    try:
-        size = path.stat().st_size
-        with open(path, "rb") as handle:
-            head = handle.read(4)
-    except OSError as exc:
-        return f"the compiler's output is unreadable ({exc})"
-    if size == 0:
-        return "the compiler exited 0 but wrote an empty file"
-    if head not in _LIBRARY_MAGIC:
-        return "the compiler's output is not a shared library (no ELF/Mach-O header)"
-    return None
-
-
-def _load(name: str, path: Path, function: ca.Function) -> tuple[ca.Function | None, str | None]:
-    """``casadi.external`` with the entry point checked; (Function, None) or (None, reason)."""
-    try:
-        loaded = ca.external(name, str(path))
-    except RuntimeError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        return None, f"casadi.external cannot load it ({first})"
-    if loaded.name_in() != function.name_in() or loaded.name_out() != function.name_out():
-        return None, f"its entry point {name!r} has other inputs or outputs"
-    return loaded, None
-
-
-def fallback_build_dir() -> Path:
-    """The per-user cache used when the configured one is not writable.
-
-    Returns
-    -------
-    pathlib.Path
-        ``{tempfile.gettempdir()}/it2rrr-codegen-{uid}`` (not created by this call).
-    """
-    user = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
-    return Path(tempfile.gettempdir()) / f"it2rrr-codegen-{user}"
-
-
-def _unwritable(folder: Path) -> str | None:
-    """Why ``folder`` cannot hold new cache entries (it is created if missing), or None."""
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-probe.", suffix=_TMP_SUFFIX)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        return exc.strerror or str(exc)
-    return None
-
-
-def _unusable_fallback(folder: Path) -> str | None:
-    """Why the shared-temp fallback cache is unsafe or unwritable, or None."""
-    try:
-        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-        info = folder.stat()
-    except OSError as exc:
-        return exc.strerror or str(exc)
-    if hasattr(os, "getuid") and info.st_uid != os.getuid():
-        return "it belongs to another user"
-    if info.st_mode & 0o022:
-        return "other users can write to it"
-    return _unwritable(folder)
-
-
-def _remove_stale_temporaries(root: Path) -> None:
-    """Delete temporaries older than :data:`STALE_TEMP_SECONDS` left in the cache entries.
-
-    Only this module's names are touched: ``.{name}.{random}.tmp`` and, from releases
-    before the ``.tmp`` suffix, ``.lib{name}.{random}.so`` and ``.manifest.json.{random}``.
-    """
-    cutoff = time.time() - STALE_TEMP_SECONDS
-    for pattern in (f"*/.*{_TMP_SUFFIX}", "*/.lib*.so", "*/.manifest.json.*"):
-        for path in root.glob(pattern):
-            try:
-                if path.is_file() and path.stat().st_mtime < cutoff:
-                    path.unlink()
-            except OSError:
-                pass  # another process removed or renamed it first
 
 
 def generate_source(function: ca.Function, *, with_export: bool = True) -> str:

@@ -12,7 +12,6 @@ Functions are built lazily on first access and cached on the instance.
 
 from __future__ import annotations
 
-import numbers
 from functools import cached_property
 
 import casadi as ca
@@ -22,17 +21,18 @@ from model.dynamics import (
     JointSpaceDynamics,
     constrained_dynamics_expr,
     friction_torque,
-    generalised_force_expr,
     solve_2x2,
 )
 from model.kinematics import (
     forward_kinematics_expr,
     inverse_kinematics_expr,
-    joint_directions_expr,
     loop_closure_expr,
     singularity_margin_expr,
 )
+from model.numeric_kinematics import WorkspaceError as WorkspaceError
+from model.numeric_kinematics import _checked_fk, _checked_ik
 from model.parameters import ALL_BRANCHES, RobotParameters, validate_branch
+from model.reduced_symbols import _ReducedSymbols
 
 
 def _sx_function(
@@ -49,51 +49,6 @@ def _sx_function(
     merges them, which shortens the compiled code and the virtual machine's instruction list.
     """
     return ca.Function(name, inputs, ca.cse(outputs), input_names, output_names)
-
-
-class WorkspaceError(ValueError):
-    """A requested end-effector position is out of reach or too close to a singularity."""
-
-
-class _ReducedSymbols:
-    """Reduced-model expressions in (p, v, a, tau) shared by the Functions of one robot."""
-
-    def __init__(self, params: RobotParameters, joint: JointSpaceDynamics) -> None:
-        self.p = ca.SX.sym("p", 2)
-        self.v = ca.SX.sym("v", 2)
-        self.a = ca.SX.sym("a", 2)
-        self.tau = ca.SX.sym("tau", 3)
-        theta_a, theta_b = inverse_kinematics_expr(self.p, params, params.branch)
-        self.theta_a = theta_a
-        self.theta_b = theta_b
-        self.q = ca.vertcat(theta_a, theta_b)
-        # W = dq/dp from the position IK itself, so velocity and acceleration levels cannot
-        # disagree with it.
-        self.w = ca.jacobian(self.q, self.p)
-        self.jacobian_active = self.w[0:3, :]
-        self.jacobian_passive = self.w[3:6, :]
-        self.qdot = self.w @ self.v
-        # d/dt(W) v with v held fixed: the velocity-product part of qddot = W a + Wdot v.
-        self.w_dot_v = ca.jtimes(self.qdot, self.p, self.v)
-        self.w_dot = ca.reshape(ca.jtimes(ca.vec(self.w), self.p, self.v), 6, 2)
-        self.qddot = self.w @ self.a + self.w_dot_v
-
-        # The joint-space terms only need cos q and sin q: take them from the geometry, so the
-        # dynamics contain no trigonometric calls (W's derivatives of atan2/acos are algebraic).
-        cos_q, sin_q = joint_directions_expr(self.p, params, params.branch)
-        mass_q = joint.mass_matrix_circle(cos_q, sin_q)
-        self.mass = self.w.T @ mass_q @ self.w
-        # W^T (M_q Wdot v + h): the reduced Coriolis/centrifugal force C(p, v) v, in N.
-        self.bias = self.w.T @ (mass_q @ self.w_dot_v + joint.bias_circle(cos_q, sin_q, self.qdot))
-        self.coriolis = (
-            self.w.T @ mass_q @ self.w_dot
-            + self.w.T @ joint.coriolis_matrix_circle(cos_q, sin_q, self.qdot) @ self.w
-        )
-        self.kinetic_energy = joint.kinetic_energy_circle(cos_q, sin_q, self.qdot)
-
-        theta_a_dot = self.qdot[0:3]
-        active_force = generalised_force_expr(self.tau, theta_a_dot, params)[0:3]
-        self.acceleration = solve_2x2(self.mass, self.jacobian_active.T @ active_force - self.bias)
 
 
 class Robot3RRR:
@@ -404,51 +359,7 @@ class Robot3RRR:
             A chain cannot reach the point, or is within ``singularity_tolerance`` of a
             singularity; the message names the chain and the margin.
         """
-        singularity_tolerance = _tolerance(singularity_tolerance)
-        points = _as_points(p, 2, "p (end-effector position, m)")
-        function = self.inverse_kinematics if branch is None else self.inverse_kinematics_on(branch)
-        length_a = self.params.active_link_length
-        length_b = self.params.passive_link_length
-        base = self.params.base_array
-        for row, point in enumerate(points):
-            distances = np.linalg.norm(point - base, axis=1)
-            for chain, distance in enumerate(distances):
-                where = f"p={tuple(point)}" + (f" (row {row})" if points.shape[0] > 1 else "")
-                if distance > length_a + length_b:
-                    raise WorkspaceError(
-                        f"{where} is out of reach of chain {chain + 1}: |p - A{chain + 1}| = "
-                        f"{distance:.6g} m exceeds L_a + L_b = {length_a + length_b:.6g} m by "
-                        f"{distance - (length_a + length_b):.3g} m"
-                    )
-                if distance < abs(length_a - length_b):
-                    raise WorkspaceError(
-                        f"{where} is out of reach of chain {chain + 1}: |p - A{chain + 1}| = "
-                        f"{distance:.6g} m is below |L_a - L_b| = {abs(length_a - length_b):.6g} m"
-                    )
-        theta_a_all = np.empty((points.shape[0], 3))
-        theta_b_all = np.empty((points.shape[0], 3))
-        for row, point in enumerate(points):
-            theta_a, theta_b = function(point)
-            theta_a = np.asarray(theta_a).ravel()
-            theta_b = np.asarray(theta_b).ravel()
-            margins = np.abs(np.sin(theta_b - theta_a))
-            if not np.all(np.isfinite(margins)):
-                chain = int(np.argmax(~np.isfinite(margins)))
-                raise WorkspaceError(
-                    f"p={tuple(point)} is singular for chain {chain + 1} (it sits on A{chain + 1})"
-                )
-            chain = int(np.argmin(margins))
-            if margins[chain] < singularity_tolerance:
-                raise WorkspaceError(
-                    f"p={tuple(point)} is too close to a singularity of chain {chain + 1}: "
-                    f"|sin(theta_b - theta_a)| = {margins[chain]:.3g} < tolerance "
-                    f"{singularity_tolerance:.3g}"
-                )
-            theta_a_all[row] = theta_a
-            theta_b_all[row] = theta_b
-        if np.ndim(p) == 1:
-            return theta_a_all[0], theta_b_all[0]
-        return theta_a_all, theta_b_all
+        return _checked_ik(self, p, branch, singularity_tolerance)
 
     def fk(self, theta_a: np.ndarray) -> np.ndarray:
         """Solve the forward kinematics numerically (paper eqs. 13-15), with checks.
@@ -469,44 +380,4 @@ class Robot3RRR:
         ValueError
             Wrong shape, non-finite input, or collinear passive joints (no unique solution).
         """
-        angles = _as_points(theta_a, 3, "theta_a (active joint angles, rad)")
-        result = np.asarray(self.forward_kinematics.map(angles.shape[0])(angles.T)).T
-        if not np.all(np.isfinite(result)):
-            raise ValueError(
-                "forward kinematics has no unique solution: the passive joints B_i are "
-                f"collinear for theta_a={angles[~np.all(np.isfinite(result), axis=1)][0]}"
-            )
-        return result[0] if np.ndim(theta_a) == 1 else result
-
-
-def _tolerance(value: object) -> float:
-    """Validate ``singularity_tolerance`` of :meth:`Robot3RRR.ik`: a real number in [0, 1)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(
-            f"singularity_tolerance={value!r} must be a real number in [0, 1), "
-            f"not a {type(value).__name__}"
-        )
-    number = float(value)
-    if not (0.0 <= number < 1.0):  # also false for NaN
-        raise ValueError(
-            f"singularity_tolerance={value!r} must lie in [0, 1) (a bound on "
-            "|sin(theta_b - theta_a)|); NaN or a negative value would switch the check off"
-        )
-    return number
-
-
-def _as_points(value: np.ndarray, width: int, what: str) -> np.ndarray:
-    """Validate a (width,) or (n, width) finite float array and return it as (n, width)."""
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be numeric with shape ({width},) or (n, {width})") from None
-    if array.ndim == 1 and array.shape == (width,):
-        array = array[None, :]
-    elif array.ndim != 2 or array.shape[1] != width or array.shape[0] == 0:
-        raise ValueError(
-            f"{what} must have shape ({width},) or (n, {width}), got shape {array.shape}"
-        )
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{what} must be finite, got {value!r}")
-    return array
+        return _checked_fk(self, theta_a)

@@ -12,7 +12,7 @@
 #   sources -> DIR/tune_C.json (+ _history.npz)           for every registered controller C
 #           -> DIR/tune_C_ripple.json   (beyond the paper)
 #   DIR/tune_C.json -> DIR/sim_C_case{I,II}.json (+ .npz)
-#   reports/paper_data.json -> DIR/papergains_P_case{I,II}.json (+ .npz)  for the paper's P
+#   reports/paper/paper_data.json -> DIR/papergains_P_case{I,II}.json (+ .npz)  for the paper's P
 #   sims + tunes -> DIR/figures/manifest.json (+ *.png)
 #   sims + papergains sims + tunes + manifest -> DIR/results.json
 #   every tuning -> DIR/beyond.json (+ figures/beyond_*.png)
@@ -23,7 +23,7 @@
 #   tunes -> DIR/export/manifest.json (+ C sources, the C closed loop's check, the
 #            real-time budget, .fis/.fml files; make export)
 #   results.json + manifest + beyond.json + realistic.json + crosscheck.json + export
-#            + reports/report.ipynb -> DIR/index.html
+#            + reports/page/report.ipynb -> DIR/index.html
 #
 # The virtualenv ($(STAMP)) is an order-only prerequisite: it is built when missing, but
 # reinstalling it (pyproject.toml touched) does not by itself retune anything.
@@ -38,49 +38,35 @@ TUNE_FLAGS :=
 endif
 
 IT2RRR := $(VENV)/bin/it2rrr
-# The controllers of reports/controllers.py (a test keeps these lists equal to the registry):
-# every registered one, and those whose gains the paper published.
-REPORT_CONTROLLERS := t1 it2 pd it2_fou
-REPORT_PAPER_CONTROLLERS := t1 it2
 REPORT_CASES := I II
 
-# Each stage's prerequisites are the project files it imports (a test checks them against
-# the imports), its data, and its own module.
-REPORT_MODEL_SRC := $(wildcard model/*.py)
-REPORT_FUZZY_SRC := $(wildcard fuzzy/*.py)
-REPORT_SSO_SRC := $(wildcard sso/*.py)
-REPORT_CORE_SRC := reports/__init__.py reports/cli.py reports/stages/__init__.py \
-	reports/controllers.py reports/control_laws.py reports/scenarios.py reports/costs.py \
-	reports/scenarios.toml reports/conditions.py \
-	reports/files.py \
-	reports/records.py reports/artifacts.py reports/units.py reports/paper_data.json
-REPORT_TABLE_SRC := reports/paper_tables.py reports/comparison_tables.py reports/claims.py \
-	reports/checks.py reports/provenance.py $(wildcard reports/optimizers/*.py)
+# The registries' lists and each stage's prerequisites, written by `it2rrr list make` (see
+# reports/stages/listing.py): REPORT_CONTROLLERS (the registry's in_report controllers),
+# REPORT_PAPER_CONTROLLERS (those whose gains the paper published), REPORT_ALL_CONDITIONS (the
+# scenario file's in_report conditions), and STAGE_DEPS_<stage>, the project files the stage
+# imports (from the import graph, reports/files/sources.py) with the data it reads. Make
+# rebuilds the file when a source changes and then rereads it. Read only for the goals that
+# need it, so that make test, make lint and make clean never run it.
+REPORT_VARS := $(BUILD)/make/variables.mk
+REPORT_ALL_SRC := $(wildcard model/*.py fuzzy/*.py sso/*.py reports/*.py reports/*/*.py) \
+	reports/config/scenarios.toml reports/page/report.ipynb
+ifneq ($(filter report export screenshot $(BUILD)/%,$(MAKECMDGOALS)),)
+include $(REPORT_VARS)
+endif
+$(REPORT_VARS): $(REPORT_ALL_SRC) | $(STAMP)
+	@mkdir -p $(@D)
+	$(IT2RRR) list make > $@.tmp && mv -f $@.tmp $@
 
-TUNE_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_SSO_SRC) $(REPORT_CORE_SRC) \
-	$(wildcard reports/optimizers/*.py) reports/stages/tune.py
-SIM_DEPS := $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC) reports/stages/simulate.py
-FIGURES_DEPS := reports/stages/figures.py reports/plots.py $(REPORT_CORE_SRC) \
-	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
-TABLES_DEPS := reports/stages/tables.py $(REPORT_TABLE_SRC) $(REPORT_CORE_SRC) \
-	$(REPORT_FUZZY_SRC) $(REPORT_MODEL_SRC)
-BEYOND_DEPS := reports/stages/beyond.py reports/beyond_study.py reports/plots.py \
-	reports/paper_tables.py $(wildcard reports/optimizers/*.py) $(SIM_DEPS)
-RENDER_DEPS := reports/stages/render.py reports/html.py reports/narrative.py reports/files.py \
-	reports/sections.py reports/realtime_report.py reports/stages/crosscheck.py \
-	reports/__init__.py reports/stages/__init__.py reports/report.ipynb \
-	$(wildcard reports/templates/*)
-EXPORT_DEPS := reports/stages/export.py reports/c_loop.py reports/c_sources.py reports/realtime.py \
-	reports/stages/export_fis.py $(REPORT_MODEL_SRC) $(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC)
-REALISTIC_DEPS := reports/stages/realistic.py reports/realistic_study.py reports/beyond_study.py \
-	reports/plots.py reports/comparison_tables.py reports/paper_tables.py \
-	$(wildcard reports/optimizers/*.py) $(SIM_DEPS)
-STUDY_DEPS := reports/stages/study.py $(wildcard reports/study/*.py) reports/studies/quick.toml \
-	reports/plots.py reports/paper_tables.py reports/provenance.py \
-	$(wildcard reports/optimizers/*.py) $(SIM_DEPS)
-CROSSCHECK_DEPS := reports/stages/crosscheck.py reports/pinocchio_check.py reports/paper_tables.py \
-	reports/provenance.py $(wildcard reports/optimizers/*.py) $(REPORT_MODEL_SRC) \
-	$(REPORT_FUZZY_SRC) $(REPORT_CORE_SRC)
+TUNE_DEPS = $(STAGE_DEPS_tune)
+SIM_DEPS = $(STAGE_DEPS_simulate)
+FIGURES_DEPS = $(STAGE_DEPS_figures)
+TABLES_DEPS = $(STAGE_DEPS_tables)
+BEYOND_DEPS = $(STAGE_DEPS_beyond)
+RENDER_DEPS = $(STAGE_DEPS_render)
+EXPORT_DEPS = $(STAGE_DEPS_export)
+REALISTIC_DEPS = $(STAGE_DEPS_realistic)
+STUDY_DEPS = $(STAGE_DEPS_study) reports/study/specs/quick.toml
+CROSSCHECK_DEPS = $(STAGE_DEPS_crosscheck)
 
 REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
 REPORT_RIPPLE_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c)_ripple.json)
@@ -121,9 +107,9 @@ $(BUILD)/sim_$(1)_case%.json: $(BUILD)/tune_$(1).json $(SIM_DEPS) | $(STAMP)
 endef
 $(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_SIM_RULE,$(c))))
 
-# The paper's own gains (its Tables 3-4, from reports/paper_data.json) on our model, untuned:
+# The paper's own gains (its Tables 3-4, from reports/paper/paper_data.json) on our model, untuned:
 # the evidence of whether the paper's ranking comes from its gains or from the fuzzy sets.
-REPORT_PAPER_GAINS_PY := import sys; from reports.artifacts import paper_gains_csv as g; \
+REPORT_PAPER_GAINS_PY := import sys; from reports.paper.data import paper_gains_csv as g; \
 	print(g(sys.argv[1]))
 define REPORT_PAPER_SIM_RULE
 $(BUILD)/papergains_$(1)_case%.json: $(SIM_DEPS) | $(STAMP)
@@ -133,14 +119,14 @@ $(BUILD)/papergains_$(1)_case%.json: $(SIM_DEPS) | $(STAMP)
 endef
 $(foreach c,$(REPORT_PAPER_CONTROLLERS),$(eval $(call REPORT_PAPER_SIM_RULE,$(c))))
 
-# Under realistic conditions: every controller tuned again on each named plant condition
-# (reports/scenarios.toml [condition.NAME]; a test keeps this list equal to the file's), then
-# every controller on every condition, tuned both ways. QUICK=1 tunes on the realistic
-# condition alone, which keeps make test short (each condition is one more compiled rollout).
+# Under realistic conditions: every controller tuned again on each of the report's plant
+# conditions (reports/config/scenarios.toml [condition.NAME]), then every controller on every
+# condition, tuned both ways. QUICK=1 tunes on the realistic condition alone, which keeps
+# make test short (each condition is one more compiled rollout).
 ifeq ($(QUICK),1)
 REPORT_CONDITIONS := realistic
 else
-REPORT_CONDITIONS := sensors actuators delay mismatch realistic
+REPORT_CONDITIONS = $(REPORT_ALL_CONDITIONS)
 endif
 REPORT_CONDITION_TUNES := $(foreach c,$(REPORT_CONTROLLERS),\
 	$(foreach k,$(REPORT_CONDITIONS),$(BUILD)/conditions/tune_$(c)_$(k).json))
@@ -156,7 +142,7 @@ $(REPORT_REALISTIC): $(REPORT_TUNES) $(REPORT_CONDITION_TUNES) $(REALISTIC_DEPS)
 	$(IT2RRR) realistic --build $(BUILD) --conditions $(REPORT_CONDITIONS)
 
 # The study behind the claims: the full one (make study: reports/build/study/default) when its
-# summary exists, else the smoke study reports/studies/quick.toml, which the page names as such.
+# summary exists, else the smoke study reports/study/specs/quick.toml, which the page names as such.
 # QUICK=1 (make test) always runs the smoke study.
 STUDY_FULL_DIR := reports/build/study/default
 ifeq ($(QUICK)$(wildcard $(STUDY_FULL_DIR)/summary.json),0$(STUDY_FULL_DIR)/summary.json)
@@ -164,7 +150,7 @@ REPORT_STUDY_DIR := $(STUDY_FULL_DIR)
 else
 REPORT_STUDY_DIR := $(BUILD)/study/quick
 $(REPORT_STUDY_DIR)/summary.json: $(STUDY_DEPS) | $(STAMP)
-	$(IT2RRR) study --spec reports/studies/quick.toml --out $(REPORT_STUDY_DIR) --no-progress
+	$(IT2RRR) study --spec reports/study/specs/quick.toml --out $(REPORT_STUDY_DIR) --no-progress
 endif
 REPORT_STUDY := $(REPORT_STUDY_DIR)/summary.json
 

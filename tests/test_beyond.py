@@ -1,6 +1,6 @@
 """The beyond-the-paper study's tables and findings, on hand-made runs."""
 
-from reports.beyond_study import GainSet, costs_table, findings, robustness_table
+from reports.analyses.beyond import GainSet, costs_table, findings, robustness_table
 
 SETS = [GainSet(k, s, (1.0,) * 9) for k in ("t1", "it2") for s in ("paper_cost", "ripple_cost")]
 

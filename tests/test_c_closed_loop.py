@@ -1,8 +1,8 @@
 """The exported C closed loop reproduces the Python rollout of the same controller and gains.
 
 The reference is the compiled CasADi rollout of :mod:`model.simulation`
-(``reports.scenarios.make_simulator(...).simulate``); the C loop calls only the exported
-files. Gains: the paper's Tables 3 and 4 (``reports/paper_data.json``), feasible on both
+(``reports.control.simulators.make_simulator(...).simulate``); the C loop calls only the exported
+files. Gains: the paper's Tables 3 and 4 (``reports/paper/paper_data.json``), feasible on both
 cases of our model (see :func:`tuned_looking_gains` for a controller the paper did not tune).
 """
 
@@ -14,19 +14,20 @@ import numpy as np
 import pytest
 
 from model.codegen import find_compiler
-from reports.artifacts import paper_gains
-from reports.c_loop import (
+from reports.config.scenarios import load_config
+from reports.control.registry import CONTROLLERS as REGISTRY
+from reports.control.registry import report_controllers
+from reports.control.simulators import make_simulator
+from reports.export.c_loop import (
     POSITION_TOLERANCE,
     TORQUE_TOLERANCE,
     compile_program,
     run_closed_loop,
     unsupported_loop,
 )
-from reports.c_sources import LOOP_FUNCTIONS
-from reports.controllers import CONTROLLERS as REGISTRY
-from reports.controllers import report_controllers
-from reports.records import TuneRecord
-from reports.scenarios import load_config, make_simulator
+from reports.export.c_sources import LOOP_FUNCTIONS
+from reports.paper.data import paper_gains
+from reports.records.typed import TuneRecord
 from reports.stages.export import export
 
 #: The controllers the report pipeline builds (the registry's in_report entries).

@@ -1,7 +1,7 @@
 """Malformed command lines and scenario files never give a traceback.
 
 Hypothesis drives the ``it2rrr`` argument parser with random tokens and the scenario loader
-with random mutations of the shipped ``reports/scenarios.toml``: wrong types, missing tables,
+with random mutations of the shipped ``reports/config/scenarios.toml``: wrong types, missing tables,
 unknown keys, huge and tiny numbers. Every outcome is a clean exit (0 or 2) or a
 ``ValueError`` that names the problem.
 """
@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from reports.cli import build_parser, main
-from reports.scenarios import DEFAULT_CONFIG, parse_config
+from reports.config.scenarios import DEFAULT_CONFIG, parse_config
 
 CONFIG = tomllib.loads(DEFAULT_CONFIG.read_text())
 

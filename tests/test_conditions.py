@@ -15,7 +15,7 @@ from model.conditions import Drive, Friction, Mismatch, PlantCondition, Sensors
 from model.reference_numpy import forward_dynamics as reference_forward_dynamics
 from model.simulation import ClosedLoopSimulator, LoopSettings, build_step
 from model.trajectory import WaypointTrajectory
-from reports.conditions import load_conditions, parse_conditions
+from reports.config.conditions import load_conditions, parse_conditions
 
 ROBOT = Robot3RRR()
 SHORT = WaypointTrajectory(start=(0.135, 0.30), waypoints=((0.12, 0.29),), segment_duration=0.1,

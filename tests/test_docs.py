@@ -12,48 +12,27 @@ import ast
 import dataclasses
 import importlib
 import inspect
+import pkgutil
 import re
 import textwrap
 
 import pytest
 
-MODULES = [
-    "model",
-    "model.codegen",
-    "model.simulation",
-    "model.trajectory",
-    "model.metrics",
-    "fuzzy",
-    "fuzzy.export",
-    "sso",
-    "reports.scenarios",
-    "reports.numpy_loop",
-    "reports.controllers",
-    "reports.optimizers",
-    "reports.records",
-    "reports.artifacts",
-    "reports.files",
-    "reports.conditions",
-    "reports.control_laws",
-    "reports.costs",
-    "model.conditions",
-    "fuzzy.fou",
-    "fuzzy.fis",
-    "fuzzy.fml",
-    "fuzzy.interchange",
-    "reports.pinocchio_check",
-    "reports.study.spec",
-    "reports.study.runner",
-    "reports.study.execute",
-    "reports.study.store",
-    "reports.study.stats",
-    "reports.study.plots",
-    "reports.study.summary",
-    "reports.c_loop",
-    "reports.c_sources",
-    "reports.realtime",
-    "reports.realtime_report",
-]
+
+def _modules():
+    """Every module of the four packages that declares its public names (``__all__``)."""
+    names = []
+    for package in ("model", "fuzzy", "sso", "reports"):
+        names.append(package)
+        root = importlib.import_module(package)
+        for info in pkgutil.walk_packages(root.__path__, f"{package}."):
+            if info.name.split(".")[-1].startswith("_"):
+                continue
+            names.append(info.name)
+    return [n for n in names if hasattr(importlib.import_module(n), "__all__")]
+
+
+MODULES = _modules()
 
 
 def _public_callables():

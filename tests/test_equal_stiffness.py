@@ -3,15 +3,10 @@
 import numpy as np
 import pytest
 
-from reports.controllers import (
-    CONTROLLERS,
-    controller,
-    joint_output_gains,
-    report_controllers,
-    surface_slopes,
-    unit_slope_scale,
-)
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.laws import surface_slopes, unit_slope_scale
+from reports.control.registry import CONTROLLERS, controller, joint_output_gains, report_controllers
+from reports.control.simulators import make_simulator
 
 GAINS = np.array([2.0, 2.5, 3.0, 0.2, 0.25, 0.3, 10.0, 12.0, 14.0])
 

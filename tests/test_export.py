@@ -11,9 +11,9 @@ from test_c_closed_loop import write_tune_records
 
 from model import Robot3RRR
 from reports.cli import main
-from reports.controllers import CONTROLLERS as REGISTRY
-from reports.controllers import controller, report_controllers
-from reports.records import TuneRecord
+from reports.control.registry import CONTROLLERS as REGISTRY
+from reports.control.registry import controller, report_controllers
+from reports.records.typed import TuneRecord
 from reports.stages import export as export_stage
 from reports.stages.export import export
 

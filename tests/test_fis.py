@@ -15,8 +15,9 @@ from fuzzy.fis import FisFormatError, from_fis, read_fis, to_fis
 from fuzzy.reference import reduce_brute_force, t1_reference
 from fuzzy.sets import Triangle, output_grid
 from reports.cli import main
-from reports.controllers import controller, controller_names, joint_gains, joint_output_gains
-from reports.records import TuneRecord
+from reports.control.laws import joint_gains
+from reports.control.registry import controller, controller_names, joint_output_gains
+from reports.records.typed import TuneRecord
 from reports.stages.export_fis import write_interchange
 
 GAINS = (5.4, 0.2, 10.0)

@@ -7,8 +7,10 @@ from hypothesis import strategies as st
 
 from fuzzy import IT2Controller
 from fuzzy.fou import FOU_BOUNDS, FOU_NAMES, check_fou, controller_with_fou, fou_pd_function
-from reports.controllers import GAIN_NAMES, controller, search_bounds
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.laws import GAIN_NAMES
+from reports.control.registry import controller, search_bounds
+from reports.control.simulators import make_simulator
 
 FOU = fou_pd_function()
 PAPER_FOU = (0.2, 0.8, 0.2, 0.8)

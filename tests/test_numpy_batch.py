@@ -6,8 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports.numpy_loop import simulate_numpy
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.simulators import make_simulator
+from reports.verify.numpy_loop import simulate_numpy
 
 # benchmarks/ is not an installed package: importable from the checkout's root (as under
 # `python -m pytest`, which `make test` runs) but not on sys.path under a bare `pytest`.
@@ -52,7 +53,7 @@ def test_batch_equals_compiled_batch(kind, case):
 
 
 def test_batch_member_equals_plain_loop():
-    # Same equations as reports.numpy_loop: only summation orders in the FLC differ.
+    # Same equations as reports.verify.numpy_loop: only summation orders in the FLC differ.
     batch = simulate_numpy_batch("it2", SCENARIOS["II"], GAINS, duration=0.1)
     _, p, tau = simulate_numpy("it2", SCENARIOS["II"], GAINS[2], duration=0.1)
     np.testing.assert_allclose(batch["p"][2], p, rtol=0, atol=1e-15)

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from reports.numpy_loop import simulate_numpy
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.simulators import make_simulator
+from reports.verify.numpy_loop import simulate_numpy
 
 SCENARIOS, _ = load_config()
 

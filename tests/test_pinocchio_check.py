@@ -15,7 +15,8 @@ import pytest
 
 from model import Robot3RRR, RobotParameters
 from reports.cli import main
-from reports.pinocchio_check import (
+from reports.verify.crosscheck import crosscheck_summary, crosscheck_table
+from reports.verify.pinocchio_check import (
     AGREEMENT_TOLERANCE,
     MAX_SPEED,
     MAX_TORQUE,
@@ -24,7 +25,6 @@ from reports.pinocchio_check import (
     crosscheck,
     sample_states,
 )
-from reports.stages.crosscheck import crosscheck_summary, crosscheck_table
 
 N_STATES = 100
 SEED = 11

@@ -10,11 +10,12 @@ import pytest
 from test_c_closed_loop import write_tune_records
 
 from model.codegen import find_compiler
-from reports.artifacts import paper_gains
-from reports.c_loop import compile_objects, compile_program
-from reports.realtime import code_footprint, measure
-from reports.realtime_report import realtime_summary, realtime_table
-from reports.scenarios import load_config, make_simulator
+from reports.config.scenarios import load_config
+from reports.control.simulators import make_simulator
+from reports.export.c_loop import compile_objects, compile_program
+from reports.export.realtime import code_footprint, measure
+from reports.page.realtime import realtime_summary, realtime_table
+from reports.paper.data import paper_gains
 from reports.stages.export import export
 
 COMPILER = find_compiler()

@@ -1,6 +1,5 @@
 """The controller registry is the one list of controllers: Make, the CLI, tables and figures."""
 
-import ast
 import json
 import re
 import subprocess
@@ -9,31 +8,66 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports import controllers
-from reports.artifacts import paper_controllers
 from reports.cli import build_parser, main
-from reports.controllers import CONTROLLERS, Controller, pd_control_law, report_controllers
+from reports.control import registry as controllers
+from reports.control.registry import (
+    CONTROLLERS,
+    Controller,
+    paper_controllers,
+    pd_control_law,
+    report_controllers,
+)
+from reports.files.sources import module_sources
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _make_list(name: str) -> list[str]:
-    text = (ROOT / "reports" / "report.mk").read_text()
-    return re.search(rf"^{name} := (.*)$", text, re.M).group(1).split()
+def _prerequisites(target: str) -> set[Path]:
+    database = subprocess.run(
+        ["make", "-pqR", "-o", ".venv/.installed", "QUICK=1", target],
+        cwd=ROOT, capture_output=True, text=True,
+    ).stdout  # fmt: skip
+    for line in database.splitlines():
+        if line.startswith(f"{target}:"):
+            return {(ROOT / p).resolve() for p in line.split(":", 1)[1].split() if p != "|"}
+    raise AssertionError(f"no rule for {target}")
 
 
-def test_report_mk_lists_the_registered_controllers():
-    assert _make_list("REPORT_CONTROLLERS") == list(report_controllers())
-    assert _make_list("REPORT_PAPER_CONTROLLERS") == list(paper_controllers())
+def _make_variable(name: str) -> list[str]:
+    database = subprocess.run(
+        ["make", "-pqR", "-o", ".venv/.installed", "QUICK=1", "reports/build/quick/index.html"],
+        cwd=ROOT, capture_output=True, text=True,
+    ).stdout  # fmt: skip
+    found = re.search(rf"^{name} :?= (.*)$", database, re.M)
+    assert found, f"make defines no {name}"
+    return found.group(1).split()
 
 
-def test_report_mk_lists_the_named_conditions():
-    from reports.conditions import IDEAL, load_conditions
+def test_report_mk_reads_its_lists_from_the_registries():
+    from reports.config.conditions import report_conditions
 
-    text = (ROOT / "reports" / "report.mk").read_text()
-    full, quick = (m.split() for m in re.findall(r"^REPORT_CONDITIONS := (.*)$", text, re.M)[::-1])
-    assert full == [name for name in load_conditions() if name != IDEAL]
-    assert quick == ["realistic"]
+    assert _make_variable("REPORT_CONTROLLERS") == list(report_controllers())
+    assert _make_variable("REPORT_PAPER_CONTROLLERS") == list(paper_controllers())
+    assert _make_variable("REPORT_ALL_CONDITIONS") == list(report_conditions())
+    assert _make_variable("REPORT_CONDITIONS") == ["realistic"]  # QUICK=1
+
+
+def test_list_prints_each_registry(capsys):
+    from reports.config.costs import COSTS
+    from reports.optimizers import OPTIMIZERS
+
+    for kind, names in (("controllers", CONTROLLERS), ("optimizers", OPTIMIZERS),
+                        ("costs", COSTS)):  # fmt: skip
+        assert main(["list", kind]) == 0
+        assert capsys.readouterr().out.split() == list(names)
+    assert main(["list", "controllers", "--fuzzy"]) == 0
+    fuzzy = capsys.readouterr().out.split()
+    assert fuzzy == [n for n, spec in CONTROLLERS.items() if spec.is_fuzzy] and "pd" not in fuzzy
+    assert main(["list", "controllers", "--baseline"]) == 0
+    assert capsys.readouterr().out.split() == [n for n, s in CONTROLLERS.items() if s.baseline]
+    with pytest.raises(SystemExit) as error:
+        main(["list", "costs", "--fuzzy"])
+    assert error.value.code == 2
 
 
 def test_cli_choices_come_from_the_registry():
@@ -54,43 +88,6 @@ def test_pd_law_is_a_saturated_negative_feedback():
     assert tau[0] > 0 and tau[1] < 0 and tau[2] == 30.0  # pushes towards the desired angle
 
 
-def _project_imports(module: Path) -> set[Path]:
-    """Project files a module imports, transitively (packages count with all their files)."""
-    seen: set[Path] = set()
-    todo = [module]
-    while todo:
-        path = todo.pop()
-        if path in seen:
-            continue
-        seen.add(path)
-        for node in ast.walk(ast.parse(path.read_text())):
-            names = []
-            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            for name in names:
-                parts = name.split(".")
-                if parts[0] not in ("model", "fuzzy", "sso", "reports"):
-                    continue
-                base = ROOT.joinpath(*parts)
-                if base.with_suffix(".py").exists():
-                    todo.append(base.with_suffix(".py"))
-                elif (base / "__init__.py").exists():  # a package: its __init__ and imports
-                    todo.append(base / "__init__.py")
-    return seen
-
-
-def _prerequisites(target: str) -> set[Path]:
-    database = subprocess.run(
-        ["make", "-pqR", "QUICK=1", target], cwd=ROOT, capture_output=True, text=True
-    ).stdout
-    for line in database.splitlines():
-        if line.startswith(f"{target}:"):
-            return {(ROOT / p).resolve() for p in line.split(":", 1)[1].split() if p != "|"}
-    raise AssertionError(f"no rule for {target}")
-
-
 @pytest.mark.parametrize(
     ("stage", "target"),
     [
@@ -107,8 +104,8 @@ def _prerequisites(target: str) -> set[Path]:
     ],
 )
 def test_every_stage_rule_lists_what_the_stage_imports(stage, target):
-    imported = _project_imports(ROOT / "reports" / "stages" / f"{stage}.py")
-    imported |= {ROOT / "reports" / "__init__.py", ROOT / "reports" / "stages" / "__init__.py"}
+    imported = set(module_sources([f"reports.stages.{stage}"]))
+    assert ROOT / "reports" / "stages" / f"{stage}.py" in imported
     missing = sorted(str(p.relative_to(ROOT)) for p in imported - _prerequisites(target))
     assert not missing, f"the rule of {target} does not list {missing}"
 

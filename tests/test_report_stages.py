@@ -18,19 +18,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports import comparison_tables, files, narrative, paper_tables
-from reports import html as report_html
-from reports.artifacts import (
-    history_path,
-    load_paper_data,
-    paper_gains,
-    paper_sim_path,
-    sim_path,
-    tune_path,
-)
-from reports.controllers import CONTROLLERS as REGISTRY
-from reports.controllers import GAIN_NAMES, report_controllers
-from reports.records import SimRecord, TuneRecord, made_with
+from reports.control.laws import GAIN_NAMES, surface_slopes
+from reports.control.registry import CONTROLLERS as REGISTRY
+from reports.control.registry import report_controllers
+from reports.files import io as files
+from reports.files import tables as result_tables
+from reports.files.paths import history_path, paper_sim_path, sim_path, tune_path
+from reports.page import html as report_html
+from reports.page import narrative
+from reports.paper import tables as paper_tables
+from reports.paper.data import load_paper_data, paper_gains
+from reports.records.typed import SimRecord, TuneRecord, made_with
 from reports.stages import figures, tables
 
 #: The controllers the report pipeline builds (the registry's in_report entries).
@@ -394,7 +392,7 @@ def test_small_signal_gains(results):
     assert len(rows) == 3 * len(CONTROLLERS) + 2 * 3
     fou = [r for r in rows if r["controller"] == CONTROLLERS["it2_fou"].label]
     assert len(fou) == 3 and fou[0]["flc_slope_e"] < 0
-    slope_e, _ = comparison_tables.surface_slopes(CONTROLLERS["t1"].surface())
+    slope_e, _ = surface_slopes(CONTROLLERS["t1"].surface())
     paper_t1_j1 = next(
         r for r in rows if r["controller"] == "T1" and r["gains"] == "paper" and r["joint"] == 1
     )
@@ -519,8 +517,8 @@ def test_fmt_and_html_table_escape():
     assert fmt(None) == "—" and fmt(float("nan")) == "—"
     assert fmt(True) == "yes" and fmt(3) == "3"
     assert fmt(0.000123) == "1.230e-04" and fmt(12.3456) == "12.35"
-    tab = paper_tables.table(
-        "t", "A <b> title", [paper_tables.col("a", "x<y", "mm")], [{"a": "<script>"}]
+    tab = result_tables.table(
+        "t", "A <b> title", [result_tables.col("a", "x<y", "mm")], [{"a": "<script>"}]
     )
     out = report_html.html_table(tab)
     assert "<script>" not in out and "&lt;script&gt;" in out and "id='table-t'" in out

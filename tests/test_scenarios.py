@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 
 from model.simulation import LoopSettings
-from reports.controllers import CONTROLLERS, GAIN_NAMES, fuzzy_control_law, validate_gains
-from reports.scenarios import cost, load_config, make_simulator
+from reports.config.costs import cost
+from reports.config.scenarios import load_config
+from reports.control.laws import GAIN_NAMES, fuzzy_control_law, validate_gains
+from reports.control.registry import CONTROLLERS
+from reports.control.simulators import make_simulator
 
 SCENARIOS, TUNING = load_config()
 

@@ -10,9 +10,11 @@ import pyarrow.parquet as pq
 import pytest
 
 from reports.cli import main
-from reports.controllers import search_bounds
+from reports.config.costs import cost
+from reports.config.scenarios import parse_config
+from reports.control.registry import search_bounds
+from reports.control.simulators import make_simulator
 from reports.optimizers import minimize
-from reports.scenarios import cost, make_simulator, parse_config
 from reports.study import store
 from reports.study.execute import run_study
 from reports.study.runner import make_tasks

@@ -5,9 +5,10 @@ from pathlib import Path
 
 import pytest
 
-from reports.controllers import CONTROLLERS
+from reports.config.costs import COSTS
+from reports.config.scenarios import load_config
+from reports.control.registry import CONTROLLERS
 from reports.optimizers import OPTIMIZERS
-from reports.scenarios import COSTS, load_config
 from reports.study.runner import _simulator, make_tasks
 from reports.study.spec import STUDIES_DIR, condition_names, load_spec
 

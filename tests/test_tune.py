@@ -139,7 +139,7 @@ def test_gains_from_a_file_that_is_not_a_record_is_refused(tmp_path):
 
 
 def test_an_all_infeasible_tuning_writes_nothing_and_exits_3(tmp_path):
-    from reports.scenarios import DEFAULT_CONFIG
+    from reports.config.scenarios import DEFAULT_CONFIG
 
     config = tmp_path / "violent.toml"
     text = DEFAULT_CONFIG.read_text()

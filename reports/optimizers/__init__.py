@@ -59,6 +59,7 @@ __all__ = [
     "RandomSettings",
     "SSOSettings",
     "minimize",
+    "optimizer_label",
 ]
 
 #: The registered optimizers by name.
@@ -121,3 +122,14 @@ def minimize(
         cost, bounds, budget, seed, executor, callback, checkpoint,
         settings=settings, progress=progress,
     )  # fmt: skip
+
+
+def optimizer_label(name: str) -> str:
+    """Return the table label of optimizer ``name`` (the name itself when unregistered).
+
+    Parameters
+    ----------
+    name : str
+        An optimizer's name, as a record or a study's table holds it.
+    """
+    return OPTIMIZERS[name].label if name in OPTIMIZERS else name

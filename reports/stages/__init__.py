@@ -2,12 +2,12 @@
 
 Each module exposes ``add_parser(subparsers)`` (registers its subcommand and sets
 ``func=run``) and ``run(args) -> int``; each writes its outputs atomically
-(:mod:`reports.files`) as typed records (:mod:`reports.records`).
+(:mod:`reports.files.io`) as typed records (:mod:`reports.records.typed`).
 """
 
 STAGES = (
     "simulate", "tune", "figures", "tables", "render", "export", "beyond", "crosscheck",
-    "export_fis", "study", "realistic",
+    "export_fis", "study", "realistic", "listing",
 )  # fmt: skip
 #: Exit status of a stage whose run was infeasible (0: success, 2: bad arguments or files).
 EXIT_INFEASIBLE = 3

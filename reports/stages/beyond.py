@@ -4,7 +4,7 @@
    cost rewards gains that make the sampled loop chatter at the 2 kHz sampling rate. Both
    controllers are tuned again with the same SSO budget and seed on
    ``rmse_cartesian_ripple_limited`` (every joint's RMS torque change per control period at
-   most ``ripple_limit``, see :func:`reports.scenarios.cost`), and the four tuned
+   most ``ripple_limit``, see :func:`reports.config.costs.cost`), and the four tuned
    controllers are compared on Cases I and II.
 2. *Is IT2 more robust to model uncertainty?* The usual argument for type-2 sets. Each
    tuned controller (and the paper's own gains) runs Case II on robots carrying an
@@ -38,8 +38,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from reports.artifacts import tune_path  # noqa: E402
-from reports.beyond_study import (  # noqa: E402
+from reports.analyses.beyond import (  # noqa: E402
     GainSet,
     color_of,
     costs_table,
@@ -51,10 +50,13 @@ from reports.beyond_study import (  # noqa: E402
     robustness_table,
     run_all,
 )
-from reports.controllers import report_controllers  # noqa: E402
-from reports.files import write_json_atomic  # noqa: E402
-from reports.plots import save_png  # noqa: E402
-from reports.records import TuneRecord  # noqa: E402
+from reports.control.registry import report_controllers  # noqa: E402
+from reports.files.io import (
+    save_png,  # noqa: E402
+    write_json_atomic,  # noqa: E402
+)
+from reports.files.paths import tune_path  # noqa: E402
+from reports.records.typed import TuneRecord  # noqa: E402
 
 
 def draw_payload(sets: list[GainSet], runs: dict, robots: dict[str, Any]) -> plt.Figure:

@@ -25,8 +25,8 @@ has no static state. Beside them:
 * ``closed_loop.c`` and ``trajectory_case{I,II}.txt``: the whole closed loop in C, from the
   exported files only, and the desired joints and disturbance of each case
   (``./closed_loop it2 trajectory_caseI.txt``; the table and the output are described in
-  :mod:`reports.c_loop`);
-* ``realtime.c``: the timing harness of the real-time budget (:mod:`reports.realtime`);
+  :mod:`reports.export.c_loop`);
+* ``realtime.c``: the timing harness of the real-time budget (:mod:`reports.export.realtime`);
 * ``closed_loop_check.json``: the C loop of every fuzzy controller on every case against the
   Python rollout of the same tuned gains (largest position and torque differences over
   every period; tolerance 1e-9 m and 1e-6 N m);
@@ -51,8 +51,10 @@ from typing import Any
 from fuzzy.export import standalone_c
 from model import Robot3RRR
 from model.codegen import find_compiler
-from reports.artifacts import tune_path
-from reports.c_loop import (
+from reports.config.scenarios import load_config
+from reports.control.registry import CONTROLLERS, joint_output_gains
+from reports.control.simulators import make_simulator
+from reports.export.c_loop import (
     C_FLAGS,
     check_loop,
     compile_objects,
@@ -61,12 +63,11 @@ from reports.c_loop import (
     trajectory_table,
     unsupported_loop,
 )
-from reports.c_sources import closed_loop_source, harness_source
-from reports.controllers import CONTROLLERS, joint_output_gains
-from reports.files import atomic_write_bytes, write_json_atomic
-from reports.realtime import REALTIME_PERIODS, measure
-from reports.records import TuneRecord
-from reports.scenarios import load_config, make_simulator
+from reports.export.c_sources import closed_loop_source, harness_source
+from reports.export.realtime import REALTIME_PERIODS, measure
+from reports.files.io import atomic_write_bytes, write_json_atomic
+from reports.files.paths import tune_path
+from reports.records.typed import TuneRecord
 from reports.stages.export_fis import write_interchange
 
 

@@ -21,10 +21,10 @@ from typing import Any
 
 from fuzzy.fis import to_fis
 from fuzzy.fml import to_fml
-from reports.artifacts import tune_path
-from reports.controllers import controller, controller_names, joint_output_gains
-from reports.files import atomic_write_bytes, check_writable
-from reports.records import TuneRecord
+from reports.control.registry import controller, controller_names, joint_output_gains
+from reports.files.io import atomic_write_bytes, check_writable
+from reports.files.paths import tune_path
+from reports.records.typed import TuneRecord
 
 #: Format -> (writer, default suffix).
 FORMATS = {"fis": (to_fis, ".fis"), "fml": (to_fml, ".fml")}
@@ -75,7 +75,7 @@ def write_interchange(kind: str, gains: Any, out_dir: Path) -> list[Path]:
         A registered fuzzy controller (``t1``, ``it2``).
     gains : sequence of float
         Its tuned vector, order of its ``gain_names`` (the 9 gains
-        :data:`reports.controllers.GAIN_NAMES` first).
+        :data:`reports.control.registry.GAIN_NAMES` first).
     out_dir : pathlib.Path
         Destination folder (created when missing).
 

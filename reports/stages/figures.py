@@ -1,7 +1,7 @@
 """``it2rrr figures``: our versions of the paper's figures, as PNG files.
 
 Reads the tune and simulate outputs of a build folder and writes ``DIR/figures/*.png``
-(drawn by :mod:`reports.plots`) plus ``DIR/figures/manifest.json`` (each figure's file,
+(drawn by :mod:`reports.page.plots`) plus ``DIR/figures/manifest.json`` (each figure's file,
 paper counterpart and caption).
 """
 
@@ -16,10 +16,11 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from reports import plots
-from reports.artifacts import CASES, BuildInputs, load_build, load_paper_data
-from reports.controllers import controller
-from reports.files import write_json_atomic
+from reports.control.registry import controller
+from reports.files.io import DPI, save_png, write_json_atomic
+from reports.page import plots
+from reports.paper.data import load_paper_data
+from reports.records.build_inputs import CASES, BuildInputs, load_build
 
 PAPER_FIGURES: dict[str, dict[str, str]] = {
     "I": {"xy": "12", "xt": "13", "cart_err": "14", "joint_err": "15", "torque": "16"},
@@ -179,7 +180,7 @@ def build_figures(build: str | Path) -> dict[str, Any]:
     paper = load_paper_data()["figures"]
     entries = []
     for spec in figure_specs(inputs):
-        plots.save_png(spec.draw(inputs), out / f"{spec.id}.png")
+        save_png(spec.draw(inputs), out / f"{spec.id}.png")
         entries.append(
             {
                 "id": spec.id,
@@ -196,7 +197,7 @@ def build_figures(build: str | Path) -> dict[str, Any]:
         "labels": {c: controller(c).label for c in inputs.controllers},
         "units": {"cartesian": "mm", "joint": "deg", "torque": "N m", "time": "s"},
         "error_convention": "e = desired - actual",
-        "dpi": plots.DPI,
+        "dpi": DPI,
         "wall_time_s": time.perf_counter() - start,
     }
     write_json_atomic(out / "manifest.json", manifest)

@@ -5,7 +5,7 @@ mismatch, realistic, beside ideal), each registered controller runs Cases I and 
 gains tuned on the ideal plant (``DIR/tune_C.json``) and with the gains tuned on the
 condition itself (``DIR/conditions/tune_C_K.json``, written by ``it2rrr tune --condition
 K``), and the computed-torque baseline runs with its fixed gains
-(:mod:`reports.realistic_study`). Writes ``DIR/figures/realistic_*.png`` and, last,
+(:mod:`reports.analyses.realistic`). Writes ``DIR/figures/realistic_*.png`` and, last,
 ``DIR/realistic.json``: a table in the layout of ``results.json``, a figure list, one
 verdict sentence per condition and every run.
 """
@@ -22,14 +22,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from reports.artifacts import tune_path  # noqa: E402
-from reports.beyond_study import color_of, label_of  # noqa: E402
-from reports.controllers import report_controllers  # noqa: E402
-from reports.files import write_json_atomic  # noqa: E402
-from reports.plots import save_png  # noqa: E402
-from reports.realistic_study import condition_runs, realistic_table, verdicts  # noqa: E402
-from reports.records import TuneRecord  # noqa: E402
-from reports.units import M_TO_MM  # noqa: E402
+from reports.analyses.beyond import color_of, label_of  # noqa: E402
+from reports.analyses.realistic import condition_runs, realistic_table, verdicts  # noqa: E402
+from reports.config.units import M_TO_MM  # noqa: E402
+from reports.control.registry import report_controllers  # noqa: E402
+from reports.files.io import (
+    save_png,  # noqa: E402
+    write_json_atomic,  # noqa: E402
+)
+from reports.files.paths import tune_path  # noqa: E402
+from reports.records.typed import TuneRecord  # noqa: E402
 
 PANELS = (
     ("rmse_cartesian", "Case I Cartesian RMSE [mm]", M_TO_MM, True),

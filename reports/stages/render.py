@@ -1,10 +1,11 @@
 """``it2rrr render``: execute the report notebook and export one self-contained HTML file.
 
-The notebook ``reports/report.ipynb`` only reads ``DIR/results.json``, ``DIR/beyond.json``
-and the figures of ``DIR/figures`` (it never tunes or simulates), through the helpers of
-:mod:`reports.html` and :mod:`reports.narrative`. It is executed by nbconvert with the build
+The notebook ``reports/page/report.ipynb`` only reads ``DIR/results.json``,
+``DIR/beyond.json`` and the figures of ``DIR/figures`` (it never tunes or simulates), through
+the helpers of :mod:`reports.page.html` and :mod:`reports.page.narrative`. It is executed by
+nbconvert with the build
 folder as working directory (and in the environment variable ``IT2RRR_REPORT_DIR``), then
-exported through the project's jinja2 template ``reports/templates/index.html.j2`` to
+exported through the project's jinja2 template ``reports/page/templates/index.html.j2`` to
 ``DIR/index.html``: images embedded as base64, no external URL, no code cells.
 """
 
@@ -16,12 +17,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from reports.files import atomic_write_bytes
-from reports.html import REPORT_DIR_ENV, STUDY_DIR_ENV
+from reports.files.io import atomic_write_bytes
+from reports.page.html import REPORT_DIR_ENV, STUDY_DIR_ENV
 
 REPORTS = Path(__file__).resolve().parents[1]
-NOTEBOOK = REPORTS / "report.ipynb"
-TEMPLATE = REPORTS / "templates" / "index.html.j2"
+NOTEBOOK = REPORTS / "page" / "report.ipynb"
+TEMPLATE = REPORTS / "page" / "templates" / "index.html.j2"
 EXECUTE_TIMEOUT_S = 600
 
 
@@ -112,8 +113,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser = subparsers.add_parser(
         "render",
         help="execute the report notebook and write DIR/index.html",
-        description="Execute reports/report.ipynb on DIR/results.json and DIR/figures and export "
-        "one self-contained HTML file, DIR/index.html (opens offline).",
+        description="Execute reports/page/report.ipynb on DIR/results.json and DIR/figures and "
+        "export one self-contained HTML file, DIR/index.html (opens offline).",
     )
     parser.add_argument(
         "--build",

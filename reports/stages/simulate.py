@@ -3,7 +3,7 @@
 Prints the metrics table; with ``--out FILE.npz`` saves the time series (``t, p,
 p_desired, theta_a, theta_a_desired, tau, disturbance``; one row per control period from
 t = 0; ``tau`` is the controllers' torque, without the disturbance) and, beside it,
-``FILE.json`` (a :class:`reports.records.SimRecord`: the gains, feasibility, every metric
+``FILE.json`` (a :class:`reports.records.typed.SimRecord`: the gains, feasibility, every metric
 with its unit, the loop settings and the scenario configuration). An infeasible
 run prints why, writes nothing and exits with status 3 (``--allow-infeasible`` writes the
 files and exits 0, so the report can show the failure).
@@ -19,10 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from reports.controllers import GAIN_NAMES, controller, controller_names
-from reports.files import atomic_write_bytes, check_writable
-from reports.records import SimRecord, TuneRecord, made_with
-from reports.scenarios import make_simulator
+from reports.control.laws import GAIN_NAMES
+from reports.control.registry import controller, controller_names
+from reports.control.simulators import make_simulator
+from reports.files.io import atomic_write_bytes, check_writable
+from reports.records.typed import SimRecord, TuneRecord, made_with
 from reports.stages import EXIT_INFEASIBLE
 
 
@@ -61,7 +62,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--condition", default="ideal", help="plant condition of the scenario file (default: ideal)"
     )
     parser.add_argument(
-        "--config", type=Path, help="scenario file (default: reports/scenarios.toml)"
+        "--config", type=Path, help="scenario file (default: reports/config/scenarios.toml)"
     )
     parser.add_argument(
         "--out", type=Path, help="write the time series here (.npz) and .json beside"

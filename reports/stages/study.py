@@ -1,6 +1,6 @@
 """``it2rrr study``: the statistical study, a grid of tunings over seeds.
 
-Reads a study file (``reports/studies/*.toml``, see :mod:`reports.study.spec`), runs one
+Reads a study file (``reports/study/specs/*.toml``, see :mod:`reports.study.spec`), runs one
 tuning per (controller, optimizer, condition, cost, seed) with its held-out evaluations on a
 local process pool (``--workers N``, default: every core) or on the workers of a Dask
 scheduler (``--scheduler tcp://host:8786``, started by the user's own ``dask scheduler`` and
@@ -24,8 +24,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from reports.files import check_writable
-from reports.records import REPO_ROOT
+from reports.files.io import check_writable
+from reports.files.paths import REPO_ROOT
 from reports.stages import positive_int
 from reports.study.execute import run_study
 from reports.study.runner import make_tasks
@@ -43,7 +43,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--spec", required=True, help="study file, or a name of reports/studies")
+    parser.add_argument(
+        "--spec", required=True, help="study file, or a name of reports/study/specs"
+    )
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", help="address of a Dask scheduler (tcp://host:8786)")
     where.add_argument("--workers", type=positive_int, help="local processes (default: every core)")

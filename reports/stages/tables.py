@@ -1,11 +1,11 @@
 """``it2rrr tables``: every number of the report, ours beside the paper's, in ``results.json``.
 
 Reads the tune and simulate records of a build folder and the paper's published numbers
-(``reports/paper_data.json``), and writes ``DIR/results.json``: the paper's Tables 2-8 with
-our values beside theirs (:mod:`reports.paper_tables`), torque, robustness, the tuned
-baselines and the evidence (:mod:`reports.comparison_tables`), the paper's claims each
-decided on our numbers (:mod:`reports.claims`), the paper's inconsistencies and our
-assumptions (:mod:`reports.checks`), and provenance.
+(``reports/paper/paper_data.json``), and writes ``DIR/results.json``: the paper's Tables 2-8 with
+our values beside theirs (:mod:`reports.paper.tables`), torque, robustness, the tuned
+baselines and the evidence (:mod:`reports.analyses.comparison_tables`), the paper's claims each
+decided on our numbers (:mod:`reports.paper.claims`), the paper's inconsistencies and our
+assumptions (:mod:`reports.paper.inconsistencies`), and provenance.
 """
 
 from __future__ import annotations
@@ -15,12 +15,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from reports import checks, claims, comparison_tables, paper_tables
-from reports.artifacts import BuildInputs, load_build, load_paper_data
-from reports.controllers import controller
-from reports.files import read_json, write_json_atomic
-from reports.paper_tables import RMSE_TABLES, UNITS_INTERPRETATION
-from reports.provenance import provenance
+from reports.analyses import comparison_tables
+from reports.control.registry import controller
+from reports.files.io import read_json, write_json_atomic
+from reports.files.provenance import provenance
+from reports.paper import claims, inconsistencies
+from reports.paper import tables as paper_tables
+from reports.paper.data import load_paper_data
+from reports.paper.tables import RMSE_TABLES, UNITS_INTERPRETATION
+from reports.records.build_inputs import BuildInputs, load_build
 
 #: Version of the layout of ``results.json``.
 RESULTS_SCHEMA_VERSION = 2
@@ -101,8 +104,8 @@ def build_results(build: str | Path, surfaces: dict[str, Any] | None = None) -> 
         "tables": tables,
         "claims": claims.decide_all(tables, inputs, paper_gain_tables(paper, inputs)),
         "evidence": evidence,
-        "paper_inconsistencies": checks.paper_inconsistencies(paper, start_point),
-        "assumptions": checks.assumptions(inputs),
+        "paper_inconsistencies": inconsistencies.paper_inconsistencies(paper, start_point),
+        "assumptions": inconsistencies.assumptions(inputs),
         "provenance": {**provenance(),
                        "seeds": {c: inputs.tune[c].seed for c in inputs.controllers},
                        "stage_wall_time_s": times},

@@ -1,12 +1,12 @@
 """``it2rrr tune``: tune the 9 gains of a controller on Case I.
 
-The optimizer (``--optimizer``, default ``[tuning] optimizer`` of ``reports/scenarios.toml``)
+The optimizer (``--optimizer``, default ``[tuning] optimizer`` of ``reports/config/scenarios.toml``)
 is stopped at exactly ``[tuning] budget`` cost evaluations, the same for every optimizer.
 ``--paper-budget`` instead runs SSO as the paper's Table 2 does: 30 spiders for 30
 iterations, whatever they cost (about 1,000 evaluations). ``--quick`` uses the small budget
 of the scenario file. Each batch of evaluations is one batch of compiled rollouts on two
 threads, and is logged, so an interrupted run resumes where it stopped. Writes ``OUT`` (a
-:class:`reports.records.TuneRecord`) and ``OUT`` with the suffix ``_history.npz`` (every
+:class:`reports.records.typed.TuneRecord`) and ``OUT`` with the suffix ``_history.npz`` (every
 evaluated position and its cost). When every rollout is infeasible nothing is written and
 the exit status is 3.
 """
@@ -25,12 +25,13 @@ from typing import Any
 
 import numpy as np
 
-from reports.artifacts import history_path
-from reports.controllers import controller, controller_names, search_bounds
-from reports.files import atomic_write_bytes, check_writable, to_jsonable
+from reports.config.costs import COSTS, cost
+from reports.control.registry import controller, controller_names, search_bounds
+from reports.control.simulators import make_simulator
+from reports.files.io import atomic_write_bytes, check_writable, to_jsonable
+from reports.files.paths import history_path
 from reports.optimizers import OPTIMIZERS, minimize
-from reports.records import TuneRecord, made_with
-from reports.scenarios import COSTS, cost, make_simulator
+from reports.records.typed import TuneRecord, made_with
 from reports.stages import EXIT_INFEASIBLE, positive_int
 
 
@@ -57,7 +58,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--n-iterations", type=positive_int, help="override SSO's iterations")
     parser.add_argument("--cost", choices=sorted(COSTS), help="override the tuning cost")
     parser.add_argument(
-        "--config", type=Path, help="scenario file (default: reports/scenarios.toml)"
+        "--config", type=Path, help="scenario file (default: reports/config/scenarios.toml)"
     )
     parser.add_argument("--case", choices=("I", "II"), default="I", help="tuning scenario")
     parser.add_argument(

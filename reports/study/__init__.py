@@ -1,6 +1,6 @@
 """The statistical study: a grid of tunings over seeds, its results table and its statistics.
 
-A study file (:mod:`reports.study.spec`, ``reports/studies/*.toml``) names controllers,
+A study file (:mod:`reports.study.spec`, ``reports/study/specs/*.toml``) names controllers,
 optimizers, plant conditions, costs and seeds; each combination is one task
 (:mod:`reports.study.runner`): a tuning with its held-out evaluations, run on a local process
 pool or a Dask cluster (:mod:`reports.study.execute`). Every finished task is one atomic

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from model.simulation import default_workers
-from reports.controllers import controller
+from reports.control.registry import controller
 from reports.study import store
 from reports.study.runner import Task, rollout_seconds, run_task
 from reports.study.spec import StudySpec

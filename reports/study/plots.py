@@ -18,11 +18,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from reports.controllers import controller  # noqa: E402
-from reports.paper_tables import optimizer_label  # noqa: E402
-from reports.plots import save_png  # noqa: E402
-from reports.scenarios import COSTS  # noqa: E402
-from reports.units import M_TO_MM  # noqa: E402
+from reports.config.costs import COSTS  # noqa: E402
+from reports.config.units import M_TO_MM  # noqa: E402
+from reports.control.registry import controller  # noqa: E402
+from reports.files.io import save_png  # noqa: E402
+from reports.optimizers import optimizer_label  # noqa: E402
 
 __all__ = [
     "draw_convergence", "draw_final_costs", "draw_heldout", "heldout_pairs", "write_figures",

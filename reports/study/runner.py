@@ -24,10 +24,13 @@ from typing import Any
 
 import numpy as np
 
-from reports.conditions import load_conditions, parse_conditions
-from reports.controllers import controller, search_bounds
+from reports.config.conditions import load_conditions, parse_conditions
+from reports.config.costs import COSTS, cost
+from reports.config.scenarios import parse_config
+from reports.control.registry import controller, search_bounds
+from reports.control.simulators import make_simulator
+from reports.files.sources import module_sources
 from reports.optimizers import minimize
-from reports.scenarios import COSTS, cost, make_simulator, parse_config
 from reports.study.spec import SAME_CONDITION, StudySpec
 
 __all__ = [
@@ -48,10 +51,6 @@ METRICS: dict[str, str] = {
     "chattering_max": "N m",
 }
 _ROOT = Path(__file__).resolve().parents[2]
-# The sources a task's result depends on: a change of any of them is a new code version.
-_SOURCES = ("model/*.py", "fuzzy/*.py", "sso/*.py", "reports/optimizers/*.py",
-            "reports/controllers.py", "reports/control_laws.py", "reports/scenarios.py",
-            "reports/costs.py", "reports/conditions.py", "reports/study/runner.py")  # fmt: skip
 
 
 def code_version(root: Path = _ROOT) -> str:
@@ -65,17 +64,17 @@ def code_version(root: Path = _ROOT) -> str:
     Returns
     -------
     str
-        16 hex digits of the SHA-256 over the path and content of every file of the model,
-        the fuzzy controllers, SSO, the optimizers, the controller registry and its laws,
-        the costs, the condition registry, the scenarios module and this module. The git
-        commit (:mod:`reports.provenance`) is recorded beside it in the summary; it is not
-        part of the id, so that a commit of unrelated files keeps the finished tasks.
+        16 hex digits of the SHA-256 over the path and content of every project file this
+        module imports, transitively (:func:`reports.files.sources.module_sources`: the model,
+        the fuzzy controllers, SSO, the optimizers, the registries, the costs and this
+        module), so a change of any of them is a new code version. The git commit
+        (:mod:`reports.files.provenance`) is recorded beside it in the summary; it is not part
+        of the id, so that a commit of unrelated files keeps the finished tasks.
     """
     digest = hashlib.sha256()
-    for pattern in _SOURCES:
-        for path in sorted(root.glob(pattern)):
-            digest.update(path.relative_to(root).as_posix().encode() + b"\0")
-            digest.update(path.read_bytes() + b"\0")
+    for path in module_sources([__name__], root):
+        digest.update(path.relative_to(root.resolve()).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
     return digest.hexdigest()[:16]
 
 
@@ -244,7 +243,7 @@ def measure(result: Any, cost_name: str, options: dict[str, float]) -> dict[str,
     result : model.simulation.SimulationResult
         One rollout.
     cost_name : str
-        The task's cost, a key of :data:`reports.scenarios.COSTS`.
+        The task's cost, a key of :data:`reports.config.costs.COSTS`.
     options : dict
         The cost's settings (``TuningSettings.cost_options``).
     """

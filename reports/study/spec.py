@@ -1,6 +1,6 @@
 """The study specification: a strict TOML file naming the grid of tunings to run.
 
-A study file (``reports/studies/*.toml``) holds these top-level keys; every other key, and
+A study file (``reports/study/specs/*.toml``) holds these top-level keys; every other key, and
 every value of the wrong type, is refused with the file and the key named, and every name is
 checked against its registry (controllers, optimizers, costs, conditions, the cases of the
 scenario file):
@@ -8,7 +8,7 @@ scenario file):
 ``description`` (str, optional)
     One line for the report.
 ``scenarios`` (str, optional)
-    The scenario file, relative to the study file (default ``reports/scenarios.toml``).
+    The scenario file, relative to the study file (default ``reports/config/scenarios.toml``).
 ``controllers``, ``optimizers``, ``conditions``, ``costs`` (lists of str)
     The grid; a task is one (controller, optimizer, condition, cost, seed).
 ``seeds`` (list of int, or ``{count = N, base = S}``)
@@ -36,16 +36,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from reports.controllers import CONTROLLERS
+from reports.config.costs import COSTS
+from reports.config.scenarios import DEFAULT_CONFIG
+from reports.control.registry import CONTROLLERS
 from reports.optimizers import OPTIMIZERS
-from reports.records import Made, made_with
-from reports.scenarios import COSTS, DEFAULT_CONFIG
+from reports.records.typed import Made, made_with
 
 __all__ = ["SAME_CONDITION", "Evaluation", "StudySpec", "condition_names", "load_spec"]
 
 #: The evaluation condition that stands for the task's own tuning condition.
 SAME_CONDITION = "same"
-STUDIES_DIR = Path(__file__).resolve().parents[1] / "studies"
+STUDIES_DIR = Path(__file__).resolve().parent / "specs"
 _KEYS = (
     "description", "scenarios", "controllers", "optimizers", "conditions", "costs", "seeds",
     "budget", "case", "duration", "evaluate", "settings",
@@ -58,16 +59,16 @@ def condition_names(config: dict[str, Any] | None = None, where: str = "config")
     Parameters
     ----------
     config : dict, optional
-        A parsed scenario file (default: ``reports/scenarios.toml``).
+        A parsed scenario file (default: ``reports/config/scenarios.toml``).
     where : str
         Named in error messages.
 
     Returns
     -------
     tuple of str
-        Every condition of the scenario file (:mod:`reports.conditions`), ``"ideal"`` first.
+        Every condition of the scenario file (:mod:`reports.config.conditions`), ``"ideal"`` first.
     """
-    from reports.conditions import load_conditions, parse_conditions
+    from reports.config.conditions import load_conditions, parse_conditions
 
     names = load_conditions() if config is None else parse_conditions(config, where)
     return tuple(dict.fromkeys(("ideal", *names)))
@@ -101,7 +102,7 @@ class StudySpec:
         Its stem (``"default"``).
     description : str
         One line for the report.
-    made : reports.records.Made
+    made : reports.records.typed.Made
         The scenario file it runs on, with its parsed content.
     controllers, optimizers, conditions, costs : tuple of str
         The grid, each name registered.
@@ -241,7 +242,7 @@ def load_spec(path: str | Path) -> StudySpec:
     Parameters
     ----------
     path : path-like
-        The TOML file; a bare name such as ``"quick"`` means ``reports/studies/quick.toml``.
+        The TOML file; a bare name such as ``"quick"`` means ``reports/study/specs/quick.toml``.
 
     Returns
     -------

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from reports.controllers import PAPER_PAIR, controller
+from reports.control.registry import PAPER_PAIR, controller
 
 __all__ = [
     "ALPHA",

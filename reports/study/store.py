@@ -7,7 +7,7 @@ the finished ones. A record is never replaced by a different result: writing one
 ``DIR/results.parquet`` (:func:`write_table`) is the tidy table of the whole study: one row
 per tuning (``row = "tuning"``: its best cost, the metrics of its best gains on the tuning
 case, the best cost so far after every evaluation) and one per held-out evaluation
-(``row = "evaluation"``), in task order. Non-finite numbers follow :mod:`reports.files`
+(``row = "evaluation"``), in task order. Non-finite numbers follow :mod:`reports.files.io`
 (JSON ``null``): a ``null`` cost is ``+inf`` (an infeasible run), a ``null`` metric NaN.
 """
 
@@ -23,7 +23,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from reports.files import atomic_write_bytes, read_json, to_jsonable
+from reports.files.io import atomic_write_bytes, read_json, to_jsonable
 from reports.study.runner import METRICS, RECORD_SCHEMA, Task
 
 __all__ = [

@@ -1,6 +1,6 @@
 """``DIR/summary.json``: the study's tables, verdicts, figures, size and speed, for the report.
 
-The tables follow :func:`reports.paper_tables.table` (columns with units); a quantity in
+The tables follow :func:`reports.paper.tables.table` (columns with units); a quantity in
 metres is shown in millimetres there, while ``statistics`` keeps every number in SI.
 :func:`study_summary` reads the file back.
 """
@@ -11,13 +11,14 @@ import math
 from pathlib import Path
 from typing import Any
 
-from reports.controllers import controller
-from reports.files import read_json, write_json_atomic
-from reports.paper_tables import col, optimizer_label, table
-from reports.provenance import git_commit, git_dirty
-from reports.scenarios import COSTS
+from reports.config.costs import COSTS
+from reports.config.units import M_TO_MM
+from reports.control.registry import controller
+from reports.files.io import read_json, write_json_atomic
+from reports.files.provenance import git_commit, git_dirty
+from reports.files.tables import col, table
+from reports.optimizers import optimizer_label
 from reports.study.stats import ALPHA, analyse
-from reports.units import M_TO_MM
 
 __all__ = ["SUMMARY_SCHEMA", "study_summary", "summary_tables", "write_summary"]
 
@@ -47,7 +48,7 @@ def summary_tables(stats: dict[str, Any], rows: list[dict[str, Any]]) -> list[di
     Returns
     -------
     list of dict
-        Tables in the format of :func:`reports.paper_tables.table`.
+        Tables in the format of :func:`reports.paper.tables.table`.
     """
     costs = list(dict.fromkeys(r["cost"] for r in rows))
     labels = {m["key"]: m["label"] for m in stats["measures"]}
@@ -187,7 +188,7 @@ def study_summary(folder: str | Path) -> dict[str, Any]:
     -------
     dict
         ``study``, ``size``, ``complete``, ``wall_time_s``, ``rollouts_per_s``, ``tables``
-        (the format of :func:`reports.paper_tables.table`), ``verdicts``, ``figures`` (file
+        (the format of :func:`reports.paper.tables.table`), ``verdicts``, ``figures`` (file
         names under ``folder/figures``) and ``statistics`` (SI).
     """
     path = Path(folder) / "summary.json"

@@ -1,0 +1,10 @@
+"""Verification: independent second paths to the model's and the loop's numbers.
+
+May import :mod:`reports.files`, :mod:`reports.config`, :mod:`reports.control` and
+:mod:`reports.records`.
+
+- :mod:`reports.verify.pinocchio_check`: the 3-RRR as a Pinocchio model against our reduced
+  dynamics;
+- :mod:`reports.verify.crosscheck`: the check's record, table and sentence;
+- :mod:`reports.verify.numpy_loop`: the closed loop as a plain NumPy loop.
+"""
