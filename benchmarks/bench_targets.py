@@ -19,7 +19,7 @@ from benchmarks.bench_fuzzy import compiled_call_seconds, pyit2fls_systems
 from benchmarks.bench_numpy_batch import simulate_numpy_batch
 from benchmarks.timing import best_of
 from fuzzy import IT2Controller, T1Controller
-from reports.config.costs import cost
+from reports.config.costs import evaluate
 from reports.config.scenarios import load_config
 from reports.control.simulators import make_simulator
 from reports.optimizers import minimize
@@ -62,11 +62,12 @@ def main() -> None:
     _row("parallel efficiency, 2 cores vs 1, batch of 30", one / two, "x", 1.8, False)
 
     settings = tuning.optimizer_settings("sso")
+    parameters = tuning.cost_parameters(tuning.cost)
     budget = settings["n_spiders"] * (1 + 2 * settings["n_iterations"])
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
         runs = sim.simulate_batch(gains)
-        return np.array([cost(r, tuning.cost, ripple_limit=tuning.ripple_limit) for r in runs])
+        return np.array([evaluate(r, tuning.cost, parameters) for r in runs])
 
     start = time.perf_counter()
     result = minimize("sso", batch_cost, [tuning.bounds] * 9, budget=budget, seed=tuning.seed,

@@ -1,7 +1,9 @@
 """The ``it2rrr`` command line: one subcommand per pipeline stage.
 
 Run ``it2rrr --help`` for the list, ``it2rrr SUBCOMMAND --help`` for each one's options.
-Bad arguments print a usage message and exit with status 2 (argparse's convention).
+Bad arguments print a usage message and exit with status 2 (argparse's convention). A
+command that needs an extra of ``pyproject.toml`` that is not installed says which one, in
+one line, before any work, and exits with status 2 too.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from reports.files.extras import MissingExtraError, extra_of
 from reports.stages import STAGES
 
 
@@ -47,16 +50,26 @@ def _join_values(argv: Sequence[str]) -> list[str]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (default ``sys.argv[1:]``), run the chosen stage, return its exit status.
 
-    Exit status: 0 on success, 2 for bad arguments, configuration or files (one line on
-    stderr, no traceback), 3 for an infeasible run (``simulate`` without
+    Exit status: 0 on success, 2 for bad arguments, configuration or files, or a missing
+    extra (one line on stderr, no traceback), 3 for an infeasible run (``simulate`` without
     ``--allow-infeasible``, or a tuning where every rollout was infeasible).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after ``it2rrr``.
     """
     parser = build_parser()
     args = parser.parse_args(_join_values(sys.argv[1:] if argv is None else argv))
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as error:  # found past argparse: config, gains, files
+    except (ValueError, FileNotFoundError, MissingExtraError) as error:  # config, gains, files
         parser.exit(2, f"it2rrr {args.command}: error: {error}\n")
+    except ModuleNotFoundError as error:  # an extra's module a command did not check first
+        if error.name is None or (extra := extra_of(error.name)) is None:
+            raise
+        missing = MissingExtraError(extra, (error.name.split(".")[0],))
+        parser.exit(2, f"it2rrr {args.command}: error: {missing}\n")
 
 
 if __name__ == "__main__":

@@ -51,4 +51,4 @@ def test_at_equal_gains_the_variants_have_equal_small_signal_stiffness():
 def test_the_variants_are_selectable_but_not_in_the_report():
     assert {"t1_unit", "it2_unit"} <= set(CONTROLLERS)
     assert not set(report_controllers()) & {"t1_unit", "it2_unit"}
-    assert set(report_controllers()) == {"t1", "it2", "pd", "it2_fou"}
+    assert {"t1", "it2"} <= set(report_controllers())

@@ -9,18 +9,13 @@ import numpy as np
 import pytest
 
 from model.simulation import LoopSettings
-from reports.config.costs import cost
+from reports.config.costs import evaluate
 from reports.config.scenarios import load_config
 from reports.control.laws import GAIN_NAMES, fuzzy_control_law, validate_gains
 from reports.control.registry import CONTROLLERS
 from reports.control.simulators import make_simulator
 
 SCENARIOS, TUNING = load_config()
-
-
-def _cost(result, name="rmse_cartesian", ripple_limit=TUNING.ripple_limit):
-    return cost(result, name, ripple_limit=ripple_limit)
-
 
 HAND_PICKED = [30.0, 30.0, 30.0, 1.0, 1.0, 1.0, 40.0, 40.0, 40.0]
 
@@ -50,7 +45,7 @@ def test_hand_picked_gains_track_the_square(case_one):
     assert result.feasible
     assert result.metrics["rmse_cartesian"][0] < 2e-3, kind  # m: "below a few mm"
     assert result.metrics["rmse_joint"][0] < 2e-2, kind  # rad
-    assert _cost(result) == result.metrics["rmse_cartesian"][0]
+    assert evaluate(result, "rmse_cartesian") == result.metrics["rmse_cartesian"][0]
 
 
 def test_the_printed_error_sign_is_a_positive_feedback():
@@ -61,7 +56,7 @@ def test_the_printed_error_sign_is_a_positive_feedback():
         )
         result = sim.simulate(HAND_PICKED)
         assert not result.feasible, kind
-        assert _cost(result) == float("inf")
+        assert evaluate(result, "rmse_cartesian") == float("inf")
 
 
 def test_case_two_disturbance_is_applied_and_degrades_tracking():
@@ -195,18 +190,6 @@ def test_cli_infeasible_run_exits_non_zero(tmp_path):
     allowed = _cli(*args, "--out", str(out), "--allow-infeasible")
     assert allowed.returncode == 0 and out.exists()
     assert json.loads(out.with_suffix(".json").read_text())["feasible"] is False
-
-
-def test_ripple_limited_cost_penalises_chattering_only():
-    sim = make_simulator("it2", SCENARIOS["I"])
-    smooth, chattering = sim.simulate_batch(np.array([HAND_PICKED, [50.0] * 9]))
-    name = "rmse_cartesian_ripple_limited"
-    assert _cost(smooth, name) == _cost(smooth)  # ripple far below 0.05 N m
-    ripple = max(chattering.metrics[f"chattering_{i}"][0] for i in (1, 2, 3))
-    assert ripple > 1.0
-    assert _cost(chattering, name) == pytest.approx(_cost(chattering) * ripple / 0.05)
-    with pytest.raises(ValueError, match="ripple_limit"):
-        _cost(smooth, name, ripple_limit=0.0)
 
 
 def test_negative_gains_are_refused_through_the_python_api():

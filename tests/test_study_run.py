@@ -10,7 +10,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from reports.cli import main
-from reports.config.costs import cost
+from reports.config.costs import evaluate
 from reports.config.scenarios import parse_config
 from reports.control.registry import search_bounds
 from reports.control.simulators import make_simulator
@@ -77,8 +77,8 @@ def test_a_task_is_the_tuning_that_tune_would_do(spec, reference):
     sim = make_simulator(task.controller, scenarios[task.case], duration=task.duration)
 
     def batch(X):
-        return np.array([cost(r, task.cost, ripple_limit=tuning.ripple_limit)
-                         for r in sim.simulate_batch(X)])  # fmt: skip
+        parameters = tuning.cost_parameters(task.cost)
+        return np.array([evaluate(r, task.cost, parameters) for r in sim.simulate_batch(X)])
 
     res = minimize(
         task.optimizer,

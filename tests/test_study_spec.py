@@ -61,7 +61,9 @@ def test_shipped_study_sizes():
         assert data["seeds"]["count"] == seeds
     data = tomllib.loads((STUDIES_DIR / "default.toml").read_text())
     assert "budget" not in data  # the paper's: [tuning] budget of the scenario file
-    assert sorted(data["optimizers"]) == sorted(OPTIMIZERS)
+    # The paper's SSO against the others; a new optimizer need not be added to the file.
+    assert "sso" in data["optimizers"] and len(data["optimizers"]) >= 3
+    assert set(data["optimizers"]) <= set(OPTIMIZERS)
     reach = tomllib.loads((STUDIES_DIR / "reach.toml").read_text())
     assert reach["budget"] == 5 * load_config()[1].budget
 

@@ -3,7 +3,9 @@
 Everything here is read from ``reports/config/scenarios.toml`` (or a file of the same layout)
 so that each assumption about the scenarios is written once; no value falls back silently to
 a code default. The file's ``[tuning]`` table is read by :mod:`reports.config.tuning`, its
-``[condition.NAME]`` tables by :mod:`reports.config.conditions`.
+``[cost.NAME]`` tables by :mod:`reports.config.costs` (a cost parameter the file leaves out
+takes its entry's documented default), its ``[condition.NAME]`` tables by
+:mod:`reports.config.conditions`.
 """
 
 from __future__ import annotations
@@ -169,5 +171,5 @@ def parse_config(
         )
     if not scenarios:
         raise ValueError(f"{where}: [case] names no case")
-    tuning = parse_tuning(_table(config, "tuning", where), where)
+    tuning = parse_tuning(_table(config, "tuning", where), where, config.get("cost"))
     return scenarios, tuning

@@ -1,4 +1,4 @@
-"""The tuning settings: the ``[tuning]`` table of the scenario file, checked."""
+"""The tuning settings: the ``[tuning]`` and ``[cost.NAME]`` tables of a scenario file, checked."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from reports.config.costs import COSTS
+from reports.config.costs import COSTS, parse_costs
 from reports.config.strict import number, require
 
 __all__ = ["TuningSettings", "parse_tuning"]
@@ -14,7 +14,7 @@ __all__ = ["TuningSettings", "parse_tuning"]
 
 @dataclass(frozen=True)
 class TuningSettings:
-    """Settings of the tuning stage (the ``[tuning]`` table of the scenario file).
+    """Settings of the tuning stage (the ``[tuning]`` and ``[cost.NAME]`` tables of the file).
 
     Parameters
     ----------
@@ -30,13 +30,13 @@ class TuningSettings:
         The tuning cost, a key of :data:`COSTS`.
     seed : int
         The optimizer's seed.
-    ripple_limit : float
-        Torque ripple limit of the ripple-limited cost, N m.
-    ripple_weight : float
-        Weight of the torque ripple in the ripple-weighted cost, m per N m.
     optimizers : dict
         Each optimizer's own settings, ``{name: {setting: value}}`` (``[tuning.sso]`` ...);
         the keys ``quick_*`` replace their namesakes under ``--quick``.
+    costs : dict
+        Each cost's parameters, ``{cost: {parameter: value}}`` in the units of its entry of
+        :data:`COSTS` (``[cost.NAME]`` of the file, each parameter the file leaves out at its
+        documented default), for every registered cost that has parameters.
     """
 
     optimizer: str
@@ -46,14 +46,30 @@ class TuningSettings:
     upper_bound: float
     cost: str
     seed: int
-    ripple_limit: float
-    ripple_weight: float
     optimizers: dict[str, dict[str, Any]]
+    costs: dict[str, dict[str, float]]
 
-    @property
-    def cost_options(self) -> dict[str, float]:
-        """The settings every cost may need, as keywords of :func:`cost`."""
-        return {"ripple_limit": self.ripple_limit, "ripple_weight": self.ripple_weight}
+    def cost_parameters(self, name: str) -> dict[str, float]:
+        """Return the configured parameters of cost ``name`` (``{}`` for a cost without any).
+
+        Parameters
+        ----------
+        name : str
+            A key of :data:`COSTS`.
+
+        Returns
+        -------
+        dict of str to float
+            Complete: what :func:`reports.config.costs.evaluate` takes for this cost.
+
+        Raises
+        ------
+        ValueError
+            For an unknown cost.
+        """
+        if name not in COSTS:
+            raise ValueError(f"unknown cost {name!r}; choose from {list(COSTS)}")
+        return COSTS[name].resolve(self.costs.get(name, {}))
 
     @property
     def bounds(self) -> tuple[float, float]:
@@ -78,8 +94,8 @@ class TuningSettings:
         return plain
 
 
-def parse_tuning(table: dict, where: str) -> TuningSettings:
-    """Validate the ``[tuning]`` table of a scenario file, naming the key at fault.
+def parse_tuning(table: dict, where: str, costs: Any = None) -> TuningSettings:
+    """Validate the ``[tuning]`` and ``[cost.NAME]`` tables of a scenario file, naming the key.
 
     Parameters
     ----------
@@ -87,17 +103,22 @@ def parse_tuning(table: dict, where: str) -> TuningSettings:
         The ``[tuning]`` table as ``tomllib`` parsed it.
     where : str
         The file, for error messages.
+    costs : dict, optional
+        The top-level ``cost`` table (its ``[cost.NAME]`` tables); None: every cost's
+        parameters at their defaults (:func:`reports.config.costs.parse_costs`).
 
     Returns
     -------
     TuningSettings
     """
     at = f"{where} [tuning]"
-    known = {f.name for f in dataclasses.fields(TuningSettings)} - {"optimizers"}
+    known = {f.name for f in dataclasses.fields(TuningSettings)} - {"optimizers", "costs"}
     optimizers = {k: v for k, v in table.items() if isinstance(v, dict)}
     unknown = sorted(set(table) - known - set(optimizers))
     if unknown:
-        raise ValueError(f"{at}: unknown key(s) {unknown}; valid: {sorted(known)}")
+        moved = [k for k in unknown if any(k in c.parameters for c in COSTS.values())]
+        hint = f" (a cost's parameter, such as {moved[0]}, belongs in [cost.NAME])" if moved else ""
+        raise ValueError(f"{at}: unknown key(s) {unknown}; valid: {sorted(known)}{hint}")
     tuning = TuningSettings(
         optimizer=str(require(table, "optimizer", at)),
         budget=int(number(table, "budget", at, integer=True)),
@@ -106,18 +127,13 @@ def parse_tuning(table: dict, where: str) -> TuningSettings:
         upper_bound=float(number(table, "upper_bound", at)),
         cost=str(require(table, "cost", at)),
         seed=int(number(table, "seed", at, integer=True)),
-        ripple_limit=float(number(table, "ripple_limit", at)),
-        ripple_weight=float(number(table, "ripple_weight", at)),
         optimizers=optimizers,
+        costs=parse_costs(costs, where),
     )
     if tuning.budget < 1 or tuning.quick_budget < 1:
         raise ValueError(f"{at}: budget and quick_budget must be at least 1")
     if not 0 <= tuning.lower_bound < tuning.upper_bound:
         raise ValueError(f"{at}: need 0 <= lower_bound < upper_bound, got {tuning.bounds}")
-    if not tuning.ripple_limit > 0:
-        raise ValueError(f"{at}: ripple_limit must be > 0 N m, got {tuning.ripple_limit}")
-    if not tuning.ripple_weight >= 0:
-        raise ValueError(f"{at}: ripple_weight must be >= 0 m/(N m), got {tuning.ripple_weight}")
     if tuning.seed < 0:
         raise ValueError(f"{at}: seed must be >= 0, got {tuning.seed}")
     if tuning.cost not in COSTS:

@@ -3,12 +3,12 @@
 Each entry of :data:`CONTROLLERS` gives a controller's control-law factory (a CasADi
 ``law(e, de, gains) -> tau`` for :class:`model.simulation.ClosedLoopSimulator`), its gain
 names, its label and colour for tables and figures, and the paper's gain table when the paper
-tuned it. Every command-line choice, figure legend and table column is read from here; adding a
-controller is one entry below (and its name in ``REPORT_CONTROLLERS`` of ``reports/report.mk``,
-which a test keeps equal to the registry's ``in_report`` entries).
-
-The laws themselves, the shared 9-gain vector and the sign convention are in
-:mod:`reports.control.laws` (re-exported here).
+tuned it, and its roles: whether it is fuzzy (:attr:`Controller.is_fuzzy`), a baseline the
+others are compared against (``baseline``), and in the report (``in_report``). Every
+command-line choice, figure legend, table column, ``report.mk``'s lists (``it2rrr list make``)
+and the tests' sets are read from here: adding a controller is one entry below, its law
+written beside it from the blocks of :mod:`reports.control.laws` (the shared 9-gain vector,
+the sign convention, one joint's call per joint).
 """
 
 from __future__ import annotations
@@ -110,8 +110,8 @@ class Controller:
         equal-stiffness variants); None: 1. The export bakes it into ``K_o``
         (:func:`joint_output_gains`).
     in_report : bool
-        Tuned, simulated and shown by ``make report`` (``REPORT_CONTROLLERS`` of
-        ``reports/report.mk``); the others are for ``it2rrr tune``/``simulate`` and studies.
+        Tuned, simulated and shown by ``make report`` (``it2rrr list controllers
+        --in-report``); the others are for ``it2rrr tune``/``simulate`` and studies.
     """
 
     name: str

@@ -4,8 +4,10 @@ Read from the source with :mod:`ast`, nothing is imported, so this runs on any P
 only the standard library (``report.mk`` calls it before the virtual environment exists).
 Every import counts, also one inside a function: a module's sources are everything it may
 run. Importing ``a.b.c`` runs ``a/__init__.py`` and ``a/b/__init__.py`` first, so they count
-too. The same graph gives ``report.mk`` each stage's prerequisites, the study the sources
-its code version hashes, and the tests the layer order of ``reports``.
+too. A package whose ``__init__.py`` imports :mod:`pkgutil` discovers its modules (as
+:mod:`reports.optimizers` registers every optimizer module): it runs all of them. The same
+graph gives ``report.mk`` each stage's prerequisites, the study the sources its code version
+hashes, and the tests the layer order of ``reports``.
 
 Run as a script, it prints the sources of the modules named on the command line, one path
 per line, relative to the checkout::
@@ -70,6 +72,8 @@ def _imports(path: Path, root: Path) -> tuple[str, ...]:
             names.append(base)
             # ``from pkg import name``: name may be a submodule
             names += [f"{base}.{alias.name}" for alias in node.names if alias.name != "*"]
+    if path.name == "__init__.py" and "pkgutil" in names:  # discovers its modules: runs all
+        names += [f"{here}.{p.stem}" for p in sorted(path.parent.glob("*.py")) if p != path]
     found = []
     for name in names:
         if name.split(".")[0] not in PACKAGES:

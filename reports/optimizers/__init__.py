@@ -18,6 +18,14 @@ counted in evaluations.  One private wrapper between the library and the cost:
   every evaluated batch; a resumed run starts again from the same seed and is served the
   logged costs (checked point by point) until the log is exhausted.
 
+One optimizer is one private module (``_sso.py``, ``_de.py``, ``_cmaes.py``, ``_random.py``)
+over :mod:`._base`: its settings dataclass (checked with :mod:`._settings`), its
+:class:`Optimizer` subclass (``name``, ``label``, ``order``, ``small`` test settings, the
+``extra`` of ``pyproject.toml`` and the ``modules`` it needs beyond the core install) and
+``OPTIMIZER``, an instance of it. The package imports every one of its modules and
+registers each ``OPTIMIZER`` (:data:`OPTIMIZERS`); a library outside the core install is
+imported inside ``_search`` only, after :meth:`Optimizer.require` has checked it.
+
 Examples
 --------
 >>> import numpy as np
@@ -30,42 +38,53 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 import os
+import pkgutil
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from typing import Any
 
-from ._adapters import (
-    CMAES,
-    SSO,
-    CMAESSettings,
-    DESettings,
-    DifferentialEvolution,
-    RandomSearch,
-    RandomSettings,
-    SSOSettings,
-)
 from ._base import Optimizer
 from ._results import BatchCost, IterationInfo, OptimizeHistory, OptimizeResult
 
+
+def _discover() -> dict[str, Optimizer]:
+    """Every module of this package that defines ``OPTIMIZER``, in ``order``, then by name."""
+    found: list[Optimizer] = []
+    for info in pkgutil.iter_modules(__path__):
+        entry = getattr(importlib.import_module(f"{__name__}.{info.name}"), "OPTIMIZER", None)
+        if entry is None:
+            continue
+        if not isinstance(entry, Optimizer):
+            raise TypeError(f"{__name__}.{info.name}.OPTIMIZER is not an Optimizer")
+        found.append(entry)
+    found.sort(key=lambda opt: (opt.order, opt.name))
+    if len({opt.name for opt in found}) != len(found):
+        raise ValueError(f"two optimizer modules register the same name: {[o.name for o in found]}")
+    return {opt.name: opt for opt in found}
+
+
+#: The registered optimizers by name, in the order of their ``order`` (the report's order:
+#: ``sso``, ``de``, ``cmaes``, ``random``). Each is one private module of this package
+#: (``_sso.py``, ``_de.py``, ...) that defines its settings dataclass, an
+#: :class:`Optimizer` subclass and ``OPTIMIZER``, an instance of it; adding an optimizer is
+#: adding such a module, nothing else (its settings class is exported here by its name).
+OPTIMIZERS: dict[str, Optimizer] = _discover()
+
+# Each optimizer's settings dataclass under its own name (``SSOSettings``, ``DESettings``...).
+globals().update({opt.settings.__name__: opt.settings for opt in OPTIMIZERS.values()})
+
 __all__ = [
     "OPTIMIZERS",
-    "CMAESSettings",
-    "DESettings",
+    *sorted(opt.settings.__name__ for opt in OPTIMIZERS.values()),
     "IterationInfo",
     "OptimizeHistory",
     "OptimizeResult",
     "Optimizer",
-    "RandomSettings",
-    "SSOSettings",
     "minimize",
     "optimizer_label",
 ]
-
-#: The registered optimizers by name.
-OPTIMIZERS: dict[str, Optimizer] = {
-    opt.name: opt for opt in (SSO(), DifferentialEvolution(), CMAES(), RandomSearch())
-}
 
 
 def minimize(
@@ -86,7 +105,7 @@ def minimize(
     Parameters
     ----------
     name : str
-        A key of :data:`OPTIMIZERS`: ``"sso"``, ``"de"``, ``"cmaes"`` or ``"random"``.
+        A key of :data:`OPTIMIZERS` (``"sso"``, ``"de"``, ``"cmaes"``, ``"random"``...).
     cost : callable
         Batch cost ``cost(X) -> f``, X of shape (n, d), f of shape (n,).
     bounds : sequence of (low, high) pairs
@@ -115,6 +134,8 @@ def minimize(
     ------
     ValueError
         For an unknown ``name`` (the choices are listed), bad bounds, budget or settings.
+    reports.files.extras.MissingExtraError
+        When the optimizer's library (an extra of ``pyproject.toml``) is not installed.
     """
     if name not in OPTIMIZERS:
         raise ValueError(f"unknown optimizer {name!r}; choose one of {sorted(OPTIMIZERS)}")

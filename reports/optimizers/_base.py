@@ -1,4 +1,9 @@
-"""The base class of the registered optimizers: one ``minimize`` for all."""
+"""The base class of the registered optimizers: one ``minimize`` for all.
+
+An optimizer is one private module of :mod:`reports.optimizers` that defines its settings
+dataclass, an :class:`Optimizer` subclass and ``OPTIMIZER``, an instance of it; the package
+registers every such module by itself (see its docstring).
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from reports.files.extras import require_extra
+
 from ._budget import _BadCost, _Budget, _BudgetExhausted, _Stop, check_int, parse_bounds
 from ._results import BatchCost, IterationInfo, OptimizeResult
 
@@ -18,13 +25,42 @@ class Optimizer:
     """Base of the registered optimizers: one ``minimize`` for all, on an equal budget.
 
     Subclasses set ``name`` (registry key), ``label`` (for tables), ``settings`` (a frozen
-    dataclass type whose defaults are the optimizer's defaults) and implement ``_search``,
-    which drives the library through the budget wrapper.
+    dataclass type whose defaults are the optimizer's defaults), ``order`` (its place in the
+    registry), ``small`` (settings of a small test run) and implement ``_search``, which
+    drives the library through the budget wrapper.  An optimizer that needs a library
+    outside the core install names its extra of ``pyproject.toml`` and the modules it
+    imports (``extra``, ``modules``), and imports them inside ``_search`` only.
     """
 
+    #: Registry key (``it2rrr tune --optimizer NAME``, the study files, the records).
     name: ClassVar[str]
+    #: Name in tables and figures.
     label: ClassVar[str]
+    #: The settings dataclass; its defaults are the optimizer's.
     settings: ClassVar[type]
+    #: Place in :data:`reports.optimizers.OPTIMIZERS` (ascending; the report's order).
+    order: ClassVar[int]
+    #: The extra of ``pyproject.toml`` the optimizer needs (None: the core install).
+    extra: ClassVar[str | None] = None
+    #: The modules of ``extra`` that ``_search`` imports.
+    modules: ClassVar[tuple[str, ...]] = ()
+    #: Settings of a small test run: a budget of about 140 evaluations means several
+    #: iterations and a last batch cut by the budget.
+    small: ClassVar[dict[str, Any]] = {}
+    #: Settings under which a constant cost makes the library stop on its own before the
+    #: budget, so that it is restarted (None: it never stops on its own).
+    small_flat: ClassVar[dict[str, Any] | None] = None
+
+    def require(self) -> None:
+        """Check that the libraries of this optimizer are installed, before any work.
+
+        Raises
+        ------
+        reports.files.extras.MissingExtraError
+            When a module of its extra is missing; the message names the extra to install.
+        """
+        if self.extra is not None:
+            require_extra(self.extra, *self.modules)
 
     def min_budget(self, settings: Any = None) -> int:
         """Smallest budget this optimizer accepts.
@@ -119,7 +155,13 @@ class Optimizer:
         -------
         OptimizeResult
             Built from the record of every evaluation (best ever evaluated).
+
+        Raises
+        ------
+        reports.files.extras.MissingExtraError
+            When the optimizer's library is not installed (checked first).
         """
+        self.require()
         lower, upper = parse_bounds(bounds)
         s = self.parse_settings(settings)
         budget = check_int("budget", budget, 1)
@@ -157,3 +199,14 @@ class Optimizer:
     def _search(self, b: _Budget, settings: Any, seed: int) -> str | None:
         """Drive the library through ``b.evaluate`` until it raises; a str ends the run early."""
         raise NotImplementedError
+
+
+def box(b: _Budget) -> list[tuple[float, float]]:
+    """The box of ``b`` as the (low, high) pairs a library takes.
+
+    Parameters
+    ----------
+    b : _Budget
+        The budget wrapper of the run.
+    """
+    return [(float(lo), float(hi)) for lo, hi in zip(b.lower, b.upper, strict=True)]

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, Executor
 from typing import Any
 
 import numpy as np
+
+from reports.files.io import atomic_write_bytes
 
 from ._results import BatchCost, FloatArray, IterationInfo, OptimizeHistory, OptimizeResult, _frozen
 
@@ -85,17 +87,10 @@ def _load_log(path: str, signature: dict[str, Any], dim: int) -> tuple[FloatArra
 
 
 def _save_log(path: str, signature: str, x: FloatArray, f: FloatArray) -> None:
-    """Write the replay log atomically: a temporary file in the same folder, then os.replace."""
-    folder, base = os.path.split(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, signature=np.array(signature), x=x, f=f)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Write the replay log atomically (:func:`reports.files.io.atomic_write_bytes`)."""
+    buffer = io.BytesIO()
+    np.savez(buffer, signature=np.array(signature), x=x, f=f)
+    atomic_write_bytes(path, buffer.getvalue())
 
 
 class _Budget:

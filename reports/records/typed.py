@@ -23,7 +23,9 @@ from reports.files.paths import repo_relative
 __all__ = ["SCHEMA_VERSION", "Made", "TuneRecord", "SimRecord", "made_with"]
 
 #: Version of the records' layout; a record of another version is refused with a clear error.
-SCHEMA_VERSION = 2
+#: 3: a tuning record stores its cost's parameters (``cost_parameters``, from the scenario
+#: file's ``[cost.NAME]``) instead of the ripple limit.
+SCHEMA_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -158,8 +160,10 @@ class TuneRecord(_Record):
         Timings of the run, s and 1/s.
     message : str
         The optimizer's closing message.
-    ripple_limit : float
-        Ripple limit of the ripple-limited cost, N m.
+    cost_parameters : dict
+        The parameters the cost was evaluated with, ``{parameter: value}`` in the units of
+        its entry of :data:`reports.config.costs.COSTS` (e.g. ``{"ripple_limit": 0.05}``,
+        N m, for the ripple-limited cost; empty for a cost without parameters).
     made : Made
         Configuration and loop settings.
     condition : str
@@ -188,7 +192,7 @@ class TuneRecord(_Record):
     compile_time_s: float
     rollouts_per_s: float
     message: str
-    ripple_limit: float
+    cost_parameters: dict[str, float]
     made: Made
     condition: str = "ideal"
     schema_version: int = SCHEMA_VERSION
@@ -216,7 +220,8 @@ class TuneRecord(_Record):
                    seed=tuning.seed, budget=0, bounds=tuning.bounds, optimizer_settings={},
                    best_cost_history=(), nfev=0, nit=0, n_failed=0, wall_time_s=0.0,
                    compile_time_s=0.0, rollouts_per_s=0.0, message="gains given by hand",
-                   ripple_limit=tuning.ripple_limit, made=made)  # fmt: skip
+                   cost_parameters=tuning.cost_parameters(tuning.cost),
+                   made=made)  # fmt: skip
 
     @classmethod
     def read(cls, path: str | os.PathLike[str], controller: str | None = None) -> TuneRecord:

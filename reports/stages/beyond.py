@@ -4,7 +4,8 @@
    cost rewards gains that make the sampled loop chatter at the 2 kHz sampling rate. Both
    controllers are tuned again with the same SSO budget and seed on
    ``rmse_cartesian_ripple_limited`` (every joint's RMS torque change per control period at
-   most ``ripple_limit``, see :func:`reports.config.costs.cost`), and the four tuned
+   most ``ripple_limit`` of ``[cost.rmse_cartesian_ripple_limited]``, see
+   :data:`reports.config.costs.COSTS`), and the four tuned
    controllers are compared on Cases I and II.
 2. *Is IT2 more robust to model uncertainty?* The usual argument for type-2 sets. Each
    tuned controller (and the paper's own gains) runs Case II on robots carrying an
@@ -50,6 +51,7 @@ from reports.analyses.beyond import (  # noqa: E402
     robustness_table,
     run_all,
 )
+from reports.config.costs import COSTS  # noqa: E402
 from reports.control.registry import report_controllers  # noqa: E402
 from reports.files.io import (
     save_png,  # noqa: E402
@@ -57,6 +59,10 @@ from reports.files.io import (
 )
 from reports.files.paths import tune_path  # noqa: E402
 from reports.records.typed import TuneRecord  # noqa: E402
+from reports.stages import add_build_argument  # noqa: E402
+
+#: The cost of the ``*_ripple`` tunings (``report.mk`` passes it to ``it2rrr tune --cost``).
+RIPPLE_COST = "rmse_cartesian_ripple_limited"
 
 
 def draw_payload(sets: list[GainSet], runs: dict, robots: dict[str, Any]) -> plt.Figure:
@@ -111,6 +117,7 @@ def build_beyond(build: str | Path) -> Path:
     sets = gain_sets(build)
     made = TuneRecord.read(tune_path(build, report_controllers()[0])).made
     scenarios, tuning = made.scenarios()
+    ripple_limit = tuning.cost_parameters(RIPPLE_COST)["ripple_limit"]
     period_ms = made.loop["control_period"] * 1e3
     robots = perturbed_plants()
     simulated = run_all(sets, scenarios, robots)
@@ -138,13 +145,13 @@ def build_beyond(build: str | Path) -> Path:
         draw_ripple_torques(simulated["series"]), build / "figures" / "beyond_ripple_torque.png"
     )
     tables = {
-        "beyond_costs": costs_table(sets, runs, tuning.ripple_limit, period_ms),
+        "beyond_costs": costs_table(sets, runs, ripple_limit, period_ms),
         "beyond_robustness": robustness_table(sets, runs, robots),
     }
-    sentences = findings(sets, runs, tuning.ripple_limit)
+    sentences = findings(sets, runs, ripple_limit)
     result = {
-        "ripple_limit": tuning.ripple_limit,
-        "ripple_limit_unit": "N m",
+        "ripple_limit": ripple_limit,
+        "ripple_limit_unit": COSTS[RIPPLE_COST].parameters["ripple_limit"].unit,
         "tables": tables,
         "figures": figures,
         "findings": sentences,
@@ -167,7 +174,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    add_build_argument(parser)
     parser.set_defaults(func=run)
     return parser
 

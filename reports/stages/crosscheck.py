@@ -8,8 +8,9 @@ masses. Writes ``--out`` (JSON, atomically): ``ran``, the worst relative and abs
 the task-space mass matrices' worst relative error, the number of states, the seed, the robot
 parameters and Pinocchio's version.
 
-Without Pinocchio (package ``pin``) the record says ``ran: false`` and why, the stage prints
-that the check was not run and exits 0: nothing is measured, nothing is made up. A
+Without Pinocchio (package ``pin``, the ``crosscheck`` extra) the record says ``ran: false``
+and why, the stage prints that the check was not run and how to install the extra, and
+exits 0: nothing is measured, nothing is made up. A
 disagreement is a result, not an error: the record says ``agrees: false`` and the stage
 still exits 0, so that the report shows it.
 """
@@ -20,6 +21,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from reports.files.extras import missing
 from reports.files.io import check_writable, write_json_atomic
 from reports.stages import positive_int
 from reports.verify.crosscheck import crosscheck_record, crosscheck_summary
@@ -74,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
     print(crosscheck_summary(record))
     if not record["ran"]:
         print(f"crosscheck: the check was NOT run; {out} says why (ran: false)")
+        if missing("crosscheck"):
+            print("crosscheck: it needs the 'crosscheck' extra: pip install 'it2rrr[crosscheck]'")
     else:
         print(f"crosscheck: written to {out}")
     return 0

@@ -68,6 +68,7 @@ from reports.export.realtime import REALTIME_PERIODS, measure
 from reports.files.io import atomic_write_bytes, write_json_atomic
 from reports.files.paths import tune_path
 from reports.records.typed import TuneRecord
+from reports.stages import add_build_argument
 from reports.stages.export_fis import write_interchange
 
 
@@ -79,7 +80,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    add_build_argument(parser)
     parser.add_argument(
         "--realtime-periods", type=int, default=REALTIME_PERIODS,
         help=f"control periods timed per controller (default {REALTIME_PERIODS:,})",

@@ -25,6 +25,7 @@ from reports.control.registry import controller, controller_names, joint_output_
 from reports.files.io import atomic_write_bytes, check_writable
 from reports.files.paths import tune_path
 from reports.records.typed import TuneRecord
+from reports.stages import add_build_argument
 
 #: Format -> (writer, default suffix).
 FORMATS = {"fis": (to_fis, ".fis"), "fml": (to_fml, ".fml")}
@@ -112,7 +113,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument(
         "--out", type=Path, required=True, help="FILE: writes FILE's stem + _joint{1,2,3}"
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    add_build_argument(parser)
     parser.set_defaults(func=run)
     return parser
 

@@ -21,6 +21,7 @@ from reports.files.io import DPI, save_png, write_json_atomic
 from reports.page import plots
 from reports.paper.data import load_paper_data
 from reports.records.build_inputs import CASES, BuildInputs, load_build
+from reports.stages import add_build_argument
 
 PAPER_FIGURES: dict[str, dict[str, str]] = {
     "I": {"xy": "12", "xt": "13", "cart_err": "14", "joint_err": "15", "torque": "16"},
@@ -213,13 +214,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         description="Draw our versions of the paper's Figs 10, 12-21, SSO convergence, control "
         "surfaces and the disturbance deviation into DIR/figures/.",
     )
-    parser.add_argument(
-        "--build",
-        type=Path,
-        default=Path("reports/build"),
-        metavar="DIR",
-        help="build folder (default: reports/build)",
-    )
+    add_build_argument(parser)
     parser.set_defaults(func=run)
     return parser
 

@@ -32,6 +32,7 @@ from reports.files.io import (
 )
 from reports.files.paths import tune_path  # noqa: E402
 from reports.records.typed import TuneRecord  # noqa: E402
+from reports.stages import add_build_argument  # noqa: E402
 
 PANELS = (
     ("rmse_cartesian", "Case I Cartesian RMSE [mm]", M_TO_MM, True),
@@ -134,7 +135,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), help="build folder")
+    add_build_argument(parser)
     parser.add_argument(
         "--conditions", nargs="*", default=[], help="the conditions (tuned in DIR/conditions/)"
     )

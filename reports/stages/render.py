@@ -7,6 +7,9 @@ nbconvert with the build
 folder as working directory (and in the environment variable ``IT2RRR_REPORT_DIR``), then
 exported through the project's jinja2 template ``reports/page/templates/index.html.j2`` to
 ``DIR/index.html``: images embedded as base64, no external URL, no code cells.
+
+Needs the ``report`` extra (nbconvert, nbformat, ipykernel: ``pip install 'it2rrr[report]'``);
+without it the stage says so in one line, before any work, and exits with status 2.
 """
 
 from __future__ import annotations
@@ -17,8 +20,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from reports.files.extras import require_extra
 from reports.files.io import atomic_write_bytes
 from reports.page.html import REPORT_DIR_ENV, STUDY_DIR_ENV
+from reports.stages import add_build_argument
 
 REPORTS = Path(__file__).resolve().parents[1]
 NOTEBOOK = REPORTS / "page" / "report.ipynb"
@@ -86,7 +91,15 @@ def render_report(build: str | Path, study: str | Path | None = None) -> Path:
     -------
     Path
         The HTML file.
+
+    Raises
+    ------
+    reports.files.extras.MissingExtraError
+        Without the ``report`` extra (checked first).
+    FileNotFoundError
+        When ``results.json`` or the figures' manifest is missing from ``build``.
     """
+    require_extra("report")
     build = Path(build)
     for needed in (build / "results.json", build / "figures" / "manifest.json"):
         if not needed.exists():
@@ -116,13 +129,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         description="Execute reports/page/report.ipynb on DIR/results.json and DIR/figures and "
         "export one self-contained HTML file, DIR/index.html (opens offline).",
     )
-    parser.add_argument(
-        "--build",
-        type=Path,
-        default=Path("reports/build"),
-        metavar="DIR",
-        help="build folder (default: reports/build)",
-    )
+    add_build_argument(parser)
     parser.add_argument(
         "--study", type=Path, metavar="DIR", help="study folder with summary.json (it2rrr study)"
     )

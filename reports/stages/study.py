@@ -14,8 +14,12 @@ scheduler (``--scheduler tcp://host:8786``, started by the user's own ``dask sch
   Holm's correction, Hodges-Lehmann shifts with bootstrap intervals, Friedman tests of the
   optimizers), the tables and the verdicts.
 
+Needs the ``study`` extra (``pip install 'it2rrr[study]'``) and the extra of each optimizer
+the study names (``optimizers`` for DE and CMA-ES); a missing one is said before any work.
+
 Exit status: 0 when every task has its record, 1 when some tasks failed (the others are
-kept; a rerun retries the failed ones), 2 for a bad study file or output folder.
+kept; a rerun retries the failed ones), 2 for a bad study file or output folder or a
+missing extra.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from pathlib import Path
 from reports.files.io import check_writable
 from reports.files.paths import REPO_ROOT
 from reports.stages import positive_int
-from reports.study.execute import run_study
+from reports.study.execute import require_extras, run_study
 from reports.study.runner import make_tasks
 from reports.study.spec import load_spec
 from reports.study.store import table_rows, write_table
@@ -82,6 +86,7 @@ def print_estimates(spec, out: Path, tasks, slots: list[int]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study, write its table, statistics, figures and summary; return the status."""
     spec = load_spec(args.spec)
+    require_extras(spec, args.scheduler)
     out = args.out if args.out is not None else DEFAULT_OUT / spec.name
     check_writable(out / "summary.json")
     tasks = make_tasks(spec)

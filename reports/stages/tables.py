@@ -24,6 +24,7 @@ from reports.paper import tables as paper_tables
 from reports.paper.data import load_paper_data
 from reports.paper.tables import RMSE_TABLES, UNITS_INTERPRETATION
 from reports.records.build_inputs import BuildInputs, load_build
+from reports.stages import add_build_argument
 
 #: Version of the layout of ``results.json``.
 RESULTS_SCHEMA_VERSION = 2
@@ -122,8 +123,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         description="Put our numbers beside the paper's Tables 2-8, decide its claims, and "
                     "write DIR/results.json (every number with its unit).",
     )  # fmt: skip
-    parser.add_argument("--build", type=Path, default=Path("reports/build"), metavar="DIR",
-                        help="build folder (default: reports/build)")  # fmt: skip
+    add_build_argument(parser)
     parser.set_defaults(func=run)
     return parser
 

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from reports.config.costs import COSTS, cost
+from reports.config.costs import COSTS, evaluate
 from reports.control.registry import controller, controller_names, search_bounds
 from reports.control.simulators import make_simulator
 from reports.files.io import atomic_write_bytes, check_writable, to_jsonable
@@ -98,14 +98,16 @@ def run(args: argparse.Namespace) -> int:
     made = made_with(args.config)
     scenarios, tuning = made.scenarios()
     optimizer, settings, budget = _settings(args, tuning)
+    OPTIMIZERS[optimizer].require()  # its extra (DE, CMA-ES), before the simulator is built
     seed = tuning.seed if args.seed is None else args.seed
     cost_name = args.cost or tuning.cost
+    cost_parameters = tuning.cost_parameters(cost_name)
     condition = made.condition(args.condition)
     signature = {
         "controller": args.controller, "case": args.case, "condition": args.condition,
         "optimizer": optimizer,
         "settings": settings, "budget": budget, "bounds": tuning.bounds, "seed": seed,
-        "cost": cost_name, "ripple_limit": tuning.ripple_limit, "config": made.config,
+        "cost": cost_name, "cost_parameters": cost_parameters, "config": made.config,
     }  # fmt: skip
     start = time.perf_counter()
     simulator = make_simulator(args.controller, scenarios[args.case], condition=condition)
@@ -113,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
         results = simulator.simulate_batch(gains)
-        return np.array([cost(r, cost_name, **tuning.cost_options) for r in results])
+        return np.array([evaluate(r, cost_name, cost_parameters) for r in results])
 
     # The checkpoint's name carries the settings, so a changed setting never resumes a stale run.
     key = hashlib.sha256(json.dumps(to_jsonable(signature), sort_keys=True).encode())
@@ -150,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         gain_names=controller(args.controller).gain_names,
         cost=float(result.fun),
         cost_name=cost_name,
-        cost_unit=COSTS[cost_name],
+        cost_unit=COSTS[cost_name].unit,
         case=args.case,
         seed=seed,
         budget=budget,
@@ -164,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
         compile_time_s=compile_time,
         rollouts_per_s=result.n_evaluated / max(wall - compile_time, 1e-9),
         message=result.message,
-        ripple_limit=tuning.ripple_limit,
+        cost_parameters=cost_parameters,
         made=made,
         condition=args.condition,
     ).write(args.out)
@@ -172,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"tuned {args.controller.upper()} with {optimizer} ({args.condition} plant): "
         f"{cost_name} = {result.fun:.6g} "
-        f"{COSTS[cost_name]} after {result.nit} iterations, {result.nfev} rollouts "
+        f"{COSTS[cost_name].unit} after {result.nit} iterations, {result.nfev} rollouts "
         f"({result.n_failed} infeasible) in {wall:.1f} s"
     )
     return 0

@@ -25,11 +25,13 @@ from typing import Any
 
 from model.simulation import default_workers
 from reports.control.registry import controller
+from reports.files.extras import require_extra
+from reports.optimizers import OPTIMIZERS
 from reports.study import store
 from reports.study.runner import Task, rollout_seconds, run_task
 from reports.study.spec import StudySpec
 
-__all__ = ["StudyRun", "estimate", "run_study"]
+__all__ = ["StudyRun", "estimate", "require_extras", "run_study"]
 
 
 @dataclass
@@ -83,6 +85,29 @@ class StudyRun:
     def rollouts_per_s(self) -> float:
         """Rollouts of this call per second of its wall time."""
         return self.rollouts / self.wall_time_s if self.wall_time_s > 0 else float("nan")
+
+
+def require_extras(spec: StudySpec, scheduler: str | None = None) -> None:
+    """Check, before any task runs, that the libraries the study needs are installed.
+
+    The ``study`` extra's pyarrow (the table) and scipy (the statistics), its ``distributed``
+    on a Dask scheduler, and the extra of each optimizer the study names.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study.
+    scheduler : str, optional
+        Address of the Dask scheduler it will run on (None: a local pool).
+
+    Raises
+    ------
+    reports.files.extras.MissingExtraError
+        Naming the first extra with a missing module and how to install it.
+    """
+    require_extra("study", "pyarrow", "scipy", *(("distributed",) if scheduler else ()))
+    for name in spec.optimizers:
+        OPTIMIZERS[name].require()
 
 
 def estimate(tasks: list[Task], done: dict[str, dict], slots: int) -> dict[str, Any]:
@@ -225,9 +250,15 @@ def run_study(
     Returns
     -------
     StudyRun
+
+    Raises
+    ------
+    reports.files.extras.MissingExtraError
+        Before any task runs, when a library it needs is missing (:func:`require_extras`).
     """
     from reports.study.runner import make_tasks
 
+    require_extras(spec, scheduler)
     start = time.perf_counter()
     out = Path(out)
     tasks = make_tasks(spec) if tasks is None else tasks

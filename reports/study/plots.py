@@ -37,7 +37,7 @@ def _ordered(rows: list[dict], key: str) -> list[str]:
 
 def _scale(cost: str) -> tuple[float, str]:
     """Display factor and unit of a cost (mm for a cost in metres)."""
-    unit = COSTS.get(cost, "")
+    unit = COSTS[cost].unit if cost in COSTS else ""
     return (M_TO_MM, "mm") if unit == "m" else (1.0, unit)
 
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from reports.config.conditions import load_conditions, parse_conditions
-from reports.config.costs import COSTS, cost
+from reports.config.costs import COSTS, evaluate
 from reports.config.scenarios import parse_config
 from reports.control.registry import controller, search_bounds
 from reports.control.simulators import make_simulator
@@ -42,7 +42,7 @@ __all__ = [
 RECORD_SCHEMA = "it2rrr-study-task/1"
 #: The metrics measured on every tuned result (each held-out run), name -> SI unit.
 METRICS: dict[str, str] = {
-    "cost": "",  # the task's cost, in the unit of COSTS[task.cost]
+    "cost": "",  # the task's cost, in the unit COSTS[task.cost].unit
     "rmse_cartesian": "m",
     "max_error": "m",
     "rmse_joint": "rad",
@@ -104,8 +104,8 @@ class Task:
         The optimizer's settings as canonical JSON.
     config : str
         The scenario file's content as canonical JSON.
-    ripple_limit : float
-        Torque ripple limit of the ripple-limited cost, N m.
+    cost_parameters : str
+        The cost's parameters as canonical JSON (``StudySpec.cost_parameters[cost]``).
     code_version : str
         :func:`code_version` of the code that makes the record.
     """
@@ -121,7 +121,7 @@ class Task:
     evaluate: tuple[tuple[str, str], ...]
     settings: str
     config: str
-    ripple_limit: float
+    cost_parameters: str
     code_version: str
 
     def cell(self) -> dict[str, Any]:
@@ -131,7 +131,7 @@ class Task:
             "condition": self.condition, "cost": self.cost, "seed": self.seed,
             "budget": self.budget, "case": self.case, "duration": self.duration,
             "evaluate": [list(e) for e in self.evaluate], "settings": json.loads(self.settings),
-            "ripple_limit": self.ripple_limit,
+            "cost_parameters": json.loads(self.cost_parameters),
         }  # fmt: skip
 
     @property
@@ -178,7 +178,7 @@ def make_tasks(spec: StudySpec, version: str | None = None) -> list[Task]:
                         tasks.append(Task(
                             c, o, condition, cost_name, seed, spec.budget, spec.case,
                             spec.duration, evaluate, _canonical(spec.settings[o]), config,
-                            spec.ripple_limit, version,
+                            _canonical(spec.cost_parameters[cost_name]), version,
                         ))  # fmt: skip
     return tasks
 
@@ -235,7 +235,7 @@ def cached_simulator(task: Task, case: str, condition: str) -> Any:
         return _SIMULATORS[key]
 
 
-def measure(result: Any, cost_name: str, options: dict[str, float]) -> dict[str, Any]:
+def measure(result: Any, cost_name: str, parameters: dict[str, float]) -> dict[str, Any]:
     """The metrics of :data:`METRICS` of one rollout (None for each when it is infeasible).
 
     Parameters
@@ -244,8 +244,8 @@ def measure(result: Any, cost_name: str, options: dict[str, float]) -> dict[str,
         One rollout.
     cost_name : str
         The task's cost, a key of :data:`reports.config.costs.COSTS`.
-    options : dict
-        The cost's settings (``TuningSettings.cost_options``).
+    parameters : dict
+        The cost's parameters (``TuningSettings.cost_parameters(cost_name)``).
     """
     out: dict[str, Any] = {"feasible": bool(result.feasible), "reason": result.reason}
     if not result.feasible:
@@ -253,7 +253,7 @@ def measure(result: Any, cost_name: str, options: dict[str, float]) -> dict[str,
     m = result.metrics
     error = np.linalg.norm(result.p_desired - result.p, axis=1)
     return out | {
-        "cost": cost(result, cost_name, **options),
+        "cost": evaluate(result, cost_name, parameters),
         "rmse_cartesian": m["rmse_cartesian"][0],
         "max_error": float(error.max()),
         "rmse_joint": m["rmse_joint"][0],
@@ -295,17 +295,18 @@ def run_task(task: Task, rollout_threads: int = 1) -> dict[str, Any]:
         )
     simulator = cached_simulator(task, task.case, task.condition)
     _, tuning = _CONFIGS[hashlib.sha256(task.config.encode()).hexdigest()]
+    parameters = json.loads(task.cost_parameters)
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
         results = simulator.simulate_batch(gains, n_threads=rollout_threads)
-        return np.array([cost(r, task.cost, **tuning.cost_options) for r in results])
+        return np.array([evaluate(r, task.cost, parameters) for r in results])
 
     result = minimize(
         task.optimizer, batch_cost, search_bounds(task.controller, tuning), budget=task.budget,
         seed=task.seed, settings=json.loads(task.settings),
     )  # fmt: skip
     best = np.asarray(result.x, dtype=float)
-    tuned = measure(simulator.simulate(best), task.cost, tuning.cost_options)
+    tuned = measure(simulator.simulate(best), task.cost, parameters)
     if math.isfinite(result.fun) and tuned["cost"] != result.fun:
         raise RuntimeError(
             f"task {task.file_name}: the best gains give {tuned['cost']!r} simulated again, "
@@ -314,7 +315,7 @@ def run_task(task: Task, rollout_threads: int = 1) -> dict[str, Any]:
     evaluations = []
     for case, condition in task.evaluate:
         sim = cached_simulator(task, case, condition)
-        run = measure(sim.simulate(best), task.cost, tuning.cost_options)
+        run = measure(sim.simulate(best), task.cost, parameters)
         evaluations.append({"case": case, "condition": condition, **run})
     return {
         "schema": RECORD_SCHEMA,
@@ -325,7 +326,7 @@ def run_task(task: Task, rollout_threads: int = 1) -> dict[str, Any]:
             "gains": best.tolist(),
             "gain_names": list(controller(task.controller).gain_names),
             "best_cost": float(result.fun),
-            "cost_unit": COSTS[task.cost],
+            "cost_unit": COSTS[task.cost].unit,
             "nfev": int(result.nfev),
             "nit": int(result.nit),
             "n_failed": int(result.n_failed),

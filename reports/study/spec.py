@@ -10,7 +10,9 @@ scenario file):
 ``scenarios`` (str, optional)
     The scenario file, relative to the study file (default ``reports/config/scenarios.toml``).
 ``controllers``, ``optimizers``, ``conditions``, ``costs`` (lists of str)
-    The grid; a task is one (controller, optimizer, condition, cost, seed).
+    The grid; a task is one (controller, optimizer, condition, cost, seed). A cost is a key
+    of :data:`reports.config.costs.COSTS`, evaluated with the parameters of the scenario
+    file's ``[cost.NAME]``.
 ``seeds`` (list of int, or ``{count = N, base = S}``)
     The optimizer seeds, ``S, S+1, ..., S+N-1`` for the table form.
 ``budget`` (int, optional)
@@ -118,8 +120,9 @@ class StudySpec:
         The held-out evaluations of every tuned result.
     settings : dict
         ``{optimizer: {setting: value}}``, complete and validated by the optimizer.
-    ripple_limit : float
-        Torque ripple limit of the ripple-limited cost, N m (from the scenario file).
+    cost_parameters : dict
+        ``{cost: {parameter: value}}`` for every cost of the grid, from the scenario file's
+        ``[cost.NAME]`` (units of each cost's entry of :data:`reports.config.costs.COSTS`).
     """
 
     path: str
@@ -136,7 +139,7 @@ class StudySpec:
     duration: float | None
     evaluate: tuple[Evaluation, ...]
     settings: dict[str, dict[str, Any]]
-    ripple_limit: float
+    cost_parameters: dict[str, dict[str, float]]
 
     @property
     def n_tasks(self) -> int:
@@ -316,5 +319,6 @@ def load_spec(path: str | Path) -> StudySpec:
         path=where, name=path.stem, description=description, made=made,
         controllers=controllers, optimizers=optimizers, conditions=conditions, costs=costs,
         seeds=seeds, budget=budget, case=case, duration=duration, evaluate=evaluate,
-        settings=settings, ripple_limit=tuning.ripple_limit,
+        settings=settings,
+        cost_parameters={name: tuning.cost_parameters(name) for name in costs},
     )  # fmt: skip

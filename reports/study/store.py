@@ -18,13 +18,13 @@ import json
 import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
-
-import pyarrow as pa
-import pyarrow.parquet as pq
+from typing import TYPE_CHECKING, Any
 
 from reports.files.io import atomic_write_bytes, read_json, to_jsonable
 from reports.study.runner import METRICS, RECORD_SCHEMA, Task
+
+if TYPE_CHECKING:  # pyarrow (the ``study`` extra) is imported where the table is made or read
+    import pyarrow as pa
 
 __all__ = [
     "RecordConflictError",
@@ -174,6 +174,8 @@ def table_rows(tasks: Iterable[Task], records: dict[str, dict[str, Any]]) -> lis
 
 
 def _schema() -> pa.Schema:
+    import pyarrow as pa
+
     def field(name: str, kind: pa.DataType) -> pa.Field:
         unit = TABLE_UNITS.get(name)
         return pa.field(name, kind, metadata={"unit": unit} if unit else None)
@@ -197,6 +199,9 @@ def write_table(out: Path, rows: list[dict[str, Any]]) -> Path:
     rows : list of dict
         From :func:`table_rows`.
     """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     schema = _schema()
     table = pa.Table.from_pylist(rows, schema=schema)
     buffer = io.BytesIO()
@@ -212,6 +217,8 @@ def read_table(out: Path) -> pa.Table:
     out : Path
         The study folder.
     """
+    import pyarrow.parquet as pq
+
     path = Path(out) / "results.parquet"
     if not path.is_file():
         raise FileNotFoundError(f"{path} is missing: run it2rrr study first")

@@ -27,7 +27,7 @@ SUMMARY_SCHEMA = "it2rrr-study-summary/1"
 
 def _unit(measure: str, costs: list[str]) -> tuple[float, str]:
     """Display factor and unit of a measure: mm for metres."""
-    unit = "m" if measure != "final_cost" else COSTS[costs[0]] if len(set(costs)) == 1 else ""
+    unit = "m" if measure != "final_cost" else COSTS[costs[0]].unit if len(set(costs)) == 1 else ""
     return (M_TO_MM, "mm") if unit == "m" else (1.0, unit or "cost unit")
 
 

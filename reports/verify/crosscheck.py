@@ -24,8 +24,8 @@ from reports.verify.pinocchio_check import (
     ROBOTS,
     SAMPLE_BOX,
     crosscheck,
-    import_pinocchio,
 )
+from reports.verify.pinocchio_model import import_pinocchio
 
 __all__ = ["TITLE", "crosscheck_record", "crosscheck_table", "crosscheck_summary"]
 

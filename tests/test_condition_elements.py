@@ -1,80 +1,17 @@
-"""Plant conditions: each element switched off is the ideal loop, and each does what it says."""
+"""What each plant-condition element does: sensors, drive, friction, mismatch, the loop state."""
 
 import dataclasses
-import math
 
 import casadi as ca
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from _condition_cases import GAINS, ROBOT, SHORT, _open_loop_law, _pd_law, _same, _simulate
 
-from model import Robot3RRR, RobotParameters
+from model import Robot3RRR
 from model.closed_loop import initial_state
 from model.conditions import Drive, Friction, Mismatch, PlantCondition, Sensors
 from model.reference_numpy import forward_dynamics as reference_forward_dynamics
 from model.simulation import ClosedLoopSimulator, LoopSettings, build_step
-from model.trajectory import WaypointTrajectory
-from reports.config.conditions import load_conditions, parse_conditions
-
-ROBOT = Robot3RRR()
-SHORT = WaypointTrajectory(start=(0.135, 0.30), waypoints=((0.12, 0.29),), segment_duration=0.1,
-                           hold_duration=0.05)  # fmt: skip
-GAINS = np.array([400.0, 10.0])
-
-
-def _pd_law() -> ca.Function:
-    e, de, k = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", 2)
-    return ca.Function("pd", [e, de, k], [k[0] * e + k[1] * de], ["e", "de", "gains"], ["tau"])
-
-
-def _open_loop_law() -> ca.Function:
-    """A torque that depends on the desired motion only: the loop is open."""
-    e, de, k = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("gains", 2)
-    context = ca.SX.sym("context", 10)
-    p_d = context[4:6]
-    tau = k[0] * ca.vertcat(p_d[0] - 0.135, p_d[1] - 0.30, p_d[0] - p_d[1] + 0.165)
-    return ca.Function("open", [e, de, k, context], [tau], ["e", "de", "gains", "context"], ["tau"])
-
-
-def _simulate(condition: PlantCondition, law=None, gains=GAINS, compiled=False):
-    settings = LoopSettings(sensors=condition.sensors, drive=condition.drive)
-    plant = Robot3RRR(condition.plant_parameters(ROBOT.params))
-    sim = ClosedLoopSimulator(
-        plant, law or _pd_law(), SHORT, settings=settings, compiled=compiled, model_robot=ROBOT
-    )
-    return sim, sim.simulate(gains)
-
-
-IDEAL = _simulate(PlantCondition())[1]
-
-
-def _same(a, b) -> bool:
-    return all(np.array_equal(getattr(a, k), getattr(b, k)) for k in ("p", "theta_a", "tau"))
-
-
-@pytest.mark.parametrize(
-    "condition",
-    [
-        PlantCondition(sensors=Sensors(encoder_counts=0, noise_std=0.0, noise_seed=7)),
-        PlantCondition(drive=Drive(torque_limit=math.inf, delay_periods=0)),
-        PlantCondition(friction=Friction(viscous=0.0, coulomb=0.0, coulomb_velocity=0.5)),
-        PlantCondition(mismatch=Mismatch(mass_scale=1.0, payload=0.0, rotor_inertia=0.0)),
-    ],
-    ids=["sensors", "drive", "friction", "mismatch"],
-)
-def test_each_element_at_zero_is_the_ideal_loop_bit_for_bit(condition):
-    assert _same(_simulate(condition)[1], IDEAL)
-    assert not IDEAL.saturated.any() and IDEAL.metrics["saturated_fraction"] == (0.0, "1")
-
-
-def test_every_named_condition_but_ideal_changes_the_rollout():
-    conditions = load_conditions()
-    assert conditions["ideal"].is_ideal
-    for name, condition in conditions.items():
-        result = _simulate(condition)[1]
-        assert result.feasible, name
-        assert _same(result, IDEAL) == (name == "ideal"), name
 
 
 def test_measured_angles_are_whole_encoder_counts():
@@ -213,103 +150,3 @@ def test_initial_state_layout_follows_the_settings():
     np.testing.assert_allclose(x0[4:7] / sensors.resolution, np.round(x0[4:7] / sensors.resolution),
                                atol=1e-9)  # fmt: skip
     assert np.array_equal(x0[7:], np.zeros(6))
-
-
-@pytest.mark.parametrize(
-    ("make", "match"),
-    [
-        (lambda: Sensors(encoder_counts=-1), "encoder_counts"),
-        (lambda: Sensors(encoder_counts=2.5), "integer"),
-        (lambda: Sensors(noise_std=math.nan), "noise_std"),
-        (lambda: Sensors(velocity="estimated"), "velocity"),
-        (lambda: Sensors(velocity_cutoff=10.0), "difference"),
-        (lambda: Drive(torque_limit=0.0), "torque_limit"),
-        (lambda: Drive(torque_limit=True), "number"),
-        (lambda: Drive(delay_periods=2), "delay_periods"),
-        (lambda: Friction(coulomb_velocity=0.0), "coulomb_velocity"),
-        (lambda: Friction(viscous=-1.0), "viscous"),
-        (lambda: Mismatch(mass_scale=0.0), "mass_scale"),
-        (lambda: Mismatch(payload=-0.1), "payload"),
-        (lambda: PlantCondition(sensors="exact"), "Sensors"),
-        (lambda: RobotParameters(coulomb_velocity_scale=0.0), "coulomb_velocity_scale"),
-        (lambda: RobotParameters(active_joint_coulomb_friction=-1.0), "coulomb"),
-    ],
-)
-def test_bad_settings_are_refused_by_name(make, match):
-    with pytest.raises(ValueError, match=match):
-        make()
-
-
-def _config(**conditions):
-    return {"condition": {"ideal": {"description": "ideal"}, **conditions}}
-
-
-@pytest.mark.parametrize(
-    ("conditions", "match"),
-    [
-        ({"a": {"description": "x", "torque": 1.0}}, "unknown key 'torque'"),
-        ({"a": {"torque_limit": 1.0}}, "description"),
-        ({"a": {"description": "x", "combine": ["b"]}}, "unknown condition 'b'"),
-        ({"a": {"description": "x", "combine": ["a"]}}, "cycle"),
-        ({"a": {"description": "x", "delay_periods": 1}, "b": {"description": "y",
-          "delay_periods": 1}, "c": {"description": "z", "combine": ["a", "b"]}}, "two of"),
-        ({"a": {"description": "x", "delay_periods": 1}, "c": {"description": "z",
-          "combine": ["a"], "delay_periods": 0}}, "already set"),
-        ({"a": {"description": "x", "torque_limit": -1.0}}, r"\[condition.a\].*torque_limit"),
-    ],
-)  # fmt: skip
-def test_malformed_condition_tables_are_refused_by_name(conditions, match):
-    with pytest.raises(ValueError, match=match):
-        parse_conditions(_config(**conditions), "file.toml")
-
-
-def test_ideal_must_exist_and_be_ideal():
-    with pytest.raises(ValueError, match="'ideal' must be defined"):
-        parse_conditions({"condition": {"a": {"description": "x"}}})
-    with pytest.raises(ValueError, match="nothing but a description"):
-        parse_conditions({"condition": {"ideal": {"description": "x", "payload": 0.1}}})
-
-
-def test_combined_condition_holds_every_part():
-    conditions = load_conditions()
-    realistic = conditions["realistic"]
-    assert realistic.sensors == conditions["sensors"].sensors
-    assert realistic.drive.torque_limit == conditions["actuators"].drive.torque_limit
-    assert realistic.drive.delay_periods == conditions["delay"].drive.delay_periods
-    assert realistic.friction == conditions["actuators"].friction
-    assert realistic.mismatch.payload == conditions["mismatch"].mismatch.payload
-    assert realistic.mismatch.rotor_inertia == conditions["actuators"].mismatch.rotor_inertia
-
-
-conditions_strategy = st.builds(
-    PlantCondition,
-    sensors=st.builds(
-        Sensors,
-        encoder_counts=st.sampled_from([0, 512, 4096, 2**16]),
-        noise_std=st.sampled_from([0.0, 1e-5, 1e-3]),
-        noise_seed=st.integers(0, 2**31),
-        velocity=st.just("difference"),
-        velocity_cutoff=st.sampled_from([0.0, 20.0, 400.0]),
-    )
-    | st.just(Sensors()),
-    drive=st.builds(Drive, torque_limit=st.sampled_from([math.inf, 0.05, 1.3]),
-                    delay_periods=st.sampled_from([0, 1])),
-    friction=st.builds(Friction, viscous=st.floats(0, 0.05), coulomb=st.floats(0, 0.3),
-                       coulomb_velocity=st.sampled_from([1e-3, 0.01, 0.1])),
-    mismatch=st.builds(Mismatch, mass_scale=st.floats(0.5, 2.0),
-                       active_length_offset=st.floats(-1e-3, 1e-3),
-                       passive_length_offset=st.floats(-1e-3, 1e-3),
-                       payload=st.floats(0, 1.0), rotor_inertia=st.floats(0, 1e-2)),
-)  # fmt: skip
-
-
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(condition=conditions_strategy, gain=st.floats(0.0, 5000.0))
-def test_any_condition_gives_a_finite_or_flagged_outcome(condition, gain):
-    _, result = _simulate(condition, gains=[gain, gain / 40])
-    if result.feasible:
-        assert np.isfinite(result.p).all() and np.isfinite(result.tau).all()
-        assert all(math.isfinite(v) for v, _ in result.metrics.values())
-        assert np.max(np.abs(result.tau)) <= condition.drive.torque_limit
-    else:
-        assert result.reason and result.metrics == {}

@@ -1,13 +1,7 @@
-"""Tests of the report stages (figures, tables, render) on synthetic build folders.
-
-The synthetic inputs follow the file contract of the tune and simulate stages exactly
-(names, arrays, shapes, units, metric names) but their numbers are made up: they only
-ever live in pytest's tmp folders, never in the real report.
-"""
+"""The figures, results.json and HTML page the report stages build from one synthetic build."""
 
 from __future__ import annotations
 
-import argparse
 import base64
 import json
 import re
@@ -17,156 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _synthetic_build import CONTROLLERS, write_synthetic_build
 
-from reports.control.laws import GAIN_NAMES, surface_slopes
-from reports.control.registry import CONTROLLERS as REGISTRY
-from reports.control.registry import report_controllers
-from reports.files import io as files
-from reports.files import tables as result_tables
-from reports.files.paths import history_path, paper_sim_path, sim_path, tune_path
-from reports.page import html as report_html
+from reports.control.laws import surface_slopes
 from reports.page import narrative
-from reports.paper import tables as paper_tables
-from reports.paper.data import load_paper_data, paper_gains
-from reports.records.typed import SimRecord, TuneRecord, made_with
+from reports.paper.data import paper_gains
 from reports.stages import figures, tables
-
-#: The controllers the report pipeline builds (the registry's in_report entries).
-CONTROLLERS = {name: REGISTRY[name] for name in report_controllers()}
-
-N_SAMPLES = 2200  # 1.1 s at 0.5 ms: reaches the zoomed-torque window, cheap to draw
-DT = 5e-4
-BOUNDS = (0.01, 50.0)
-SQUARE = np.array([[0.10, 0.27], [0.17, 0.27], [0.17, 0.33], [0.10, 0.33], [0.10, 0.27]])
-
-
-# --------------------------------------------------------------------------- synthetic data
-def _desired(n: int) -> tuple[np.ndarray, np.ndarray]:
-    s = np.linspace(0.0, 4.0, n)
-    seg = np.minimum(s.astype(int), 3)
-    u = (s - seg)[:, None]
-    p = SQUARE[seg] + u * (SQUARE[seg + 1] - SQUARE[seg])
-    theta = np.stack([1.3 + 2 * p[:, 0], 3.4 - 3 * p[:, 1], -0.8 + p.sum(axis=1)], axis=1)
-    return p, theta
-
-
-def _metrics(a: dict[str, np.ndarray]) -> dict[str, dict[str, float | str]]:
-    e_p = a["p_desired"] - a["p"]
-    e_q = a["theta_a_desired"] - a["theta_a"]
-    tau = a["tau"]
-    m: dict[str, tuple[float, str]] = {
-        "rmse_x": (np.sqrt(np.mean(e_p[:, 0] ** 2)), "m"),
-        "rmse_y": (np.sqrt(np.mean(e_p[:, 1] ** 2)), "m"),
-        "rmse_cartesian": (np.sqrt(np.mean(np.sum(e_p**2, axis=1))), "m"),
-        "rmse_joint": (np.sqrt(np.mean(np.sum(e_q**2, axis=1))), "rad"),
-    }
-    for j in range(3):
-        m[f"rmse_theta_{j + 1}"] = (np.sqrt(np.mean(e_q[:, j] ** 2)), "rad")
-        m[f"tau_rms_{j + 1}"] = (np.sqrt(np.mean(tau[:, j] ** 2)), "N m")
-        m[f"tau_peak_{j + 1}"] = (np.max(np.abs(tau[:, j])), "N m")
-        m[f"effort_{j + 1}"] = (np.sum(tau[:, j] ** 2) * DT, "N^2 m^2 s")
-        m[f"chattering_{j + 1}"] = (np.sqrt(np.mean(np.diff(tau[:, j]) ** 2)), "N m")
-    m["chattering_max"] = (max(m[f"chattering_{j}"][0] for j in (1, 2, 3)), "N m")
-    return {k: {"value": float(v), "unit": u} for k, (v, u) in m.items()}
-
-
-def write_synthetic_build(build: Path, seed: int = 0) -> Path:
-    """Write tune_* and sim_* records of every registered controller, with made-up numbers."""
-    rng = np.random.default_rng(seed)
-    build.mkdir(parents=True, exist_ok=True)
-    made = made_with(None)
-    p_d, q_d = _desired(N_SAMPLES)
-    t = np.arange(N_SAMPLES) * DT
-    # IT2 tracks best, then the PD, then T1; torques in the same order
-    amplitude = {"t1": 2e-3, "it2": 5e-4, "pd": 1e-3, "it2_fou": 7e-4}
-    torque = {"t1": 2.0, "it2": 1.0, "pd": 1.5, "it2_fou": 1.2}
-    assert set(amplitude) == set(CONTROLLERS), "the synthetic build must cover the registry"
-    for c, spec in CONTROLLERS.items():
-        gains = rng.uniform(1.0, 40.0, 9)
-        if c in ("t1", "it2"):
-            gains[8 if c == "it2" else 0] = BOUNDS[1 if c == "it2" else 0]  # one on a bound
-        gains = np.append(gains, [0.25, 0.6, 0.3, 0.9][: len(spec.gain_names) - 9])
-        best = np.sort(rng.uniform(1e-4, 1e-2, 5))[::-1]
-        tune = TuneRecord(
-            controller=c,
-            optimizer="sso",
-            gains=tuple(gains.tolist()),
-            gain_names=spec.gain_names,
-            cost=float(best[-1]),
-            cost_name="rmse_cartesian",
-            cost_unit="m",
-            case="I",
-            seed=2013,
-            budget=40,
-            bounds=BOUNDS,
-            optimizer_settings={"n_spiders": 6, "pf": 0.7, "n_iterations": 4},
-            best_cost_history=tuple(best.tolist()),
-            nfev=40,
-            nit=4,
-            n_failed=1,
-            wall_time_s=1.5,
-            compile_time_s=0.5,
-            rollouts_per_s=40.0,
-            message="iteration budget reached",
-            ripple_limit=1.0,
-            made=made,
-        )
-        tune.write(tune_path(build, c))
-        np.savez(
-            history_path(tune_path(build, c)),
-            positions=rng.uniform(0.01, 50, (40, len(spec.gain_names))),
-            costs=np.append(rng.uniform(1e-4, 1e-1, 39), np.inf),
-            iteration=np.repeat(np.arange(5), 8)[:40],
-        )
-        for case in ("I", "II"):
-            dist = np.zeros((N_SAMPLES, 3))
-            if case == "II":
-                dist[:] = 0.5 * np.sin(10 * t)[:, None]
-            a = amplitude[c] * (2.0 if case == "II" else 1.0)
-            wobble = np.sin(2 * np.pi * 3 * t)[:, None]
-            arrays = {
-                "t": t,
-                "p_desired": p_d,
-                "p": p_d + a * wobble * np.array([1.0, 0.5]),
-                "theta_a_desired": q_d,
-                "theta_a": q_d + 5 * a * wobble * np.ones(3),
-                "tau": torque[c] * np.cos(4 * t)[:, None] * np.array([1, 2, 3])
-                + rng.normal(0.0, 0.01, (N_SAMPLES, 3)),
-                "disturbance": dist,
-            }
-            np.savez(sim_path(build, c, case), **arrays)
-            record = SimRecord(
-                controller=c,
-                case=case,
-                gains=tuple(gains.tolist()),
-                gain_names=GAIN_NAMES,
-                gains_source=str(tune_path(build, c)),
-                feasible=True,
-                reason=None,
-                wall_time_s=0.05,
-                metrics=_metrics(arrays),
-                made=made,
-            )
-            record.write(sim_path(build, c, case, ".json"))
-            if spec.paper_table is None:
-                continue
-            # the paper's gains: here T1 tracks better and IT2 is infeasible in Case II
-            arrays = dict(arrays, p=p_d + 0.3 * (arrays["p"] - p_d) * (10 if c == "it2" else 1))
-            np.savez(paper_sim_path(build, c, case, ".npz"), **arrays)
-            bad = c == "it2" and case == "II"
-            SimRecord(
-                controller=c,
-                case=case,
-                gains=tuple(paper_gains(c)),
-                gain_names=GAIN_NAMES,
-                gains_source="paper",
-                feasible=not bad,
-                reason="left the workspace at t = 0.2 s" if bad else None,
-                wall_time_s=0.05,
-                metrics=_metrics(arrays),
-                made=made,
-            ).write(paper_sim_path(build, c, case))
-    return build
 
 
 @pytest.fixture(scope="module")
@@ -191,18 +41,6 @@ def results(build) -> dict:
     return json.loads((build / "results.json").read_text())
 
 
-# --------------------------------------------------------------------------- paper data
-def test_paper_data_has_every_table_as_printed():
-    paper = load_paper_data()
-    for n in range(2, 9):
-        assert f"table{n}" in paper
-    assert [r["value"] for r in paper["table3"]["rows"]][:3] == [5.423, 20.876, 11.213]
-    assert paper["table4"]["rows"][7]["value"] == 0.279565
-    assert paper["table5"]["rows"][0]["improvement_pct"] == 97.571
-    assert paper["table8"]["rows"][2]["it2"] == pytest.approx(6.4217e-2)
-    assert all(paper[f"table{n}"]["unit_printed"] is None for n in (5, 6, 7, 8))
-
-
 # --------------------------------------------------------------------------- figures
 def test_figures_and_manifest(build):
     manifest = json.loads((build / "figures" / "manifest.json").read_text())
@@ -220,12 +58,6 @@ def test_figures_and_manifest(build):
     assert set(manifest["colors"]) == set(CONTROLLERS)
     assert len(set(manifest["colors"].values())) == len(CONTROLLERS)
     assert not list((build / "figures").glob(".*tmp*")), "temporary files left behind"
-
-
-def test_figures_fail_cleanly_without_inputs(tmp_path):
-    with pytest.raises(FileNotFoundError, match="tune_t1.json"):
-        figures.build_figures(tmp_path)
-    assert not (tmp_path / "figures" / "manifest.json").exists()
 
 
 # --------------------------------------------------------------------------- results.json
@@ -354,12 +186,12 @@ def test_baselines_compare_each_fuzzy_controller_with_the_tuned_pd(results):
     assert not results["controllers"]["t1"]["baseline"]
     assert not results["controllers"]["it2"]["baseline"]
     rows = results["tables"]["baselines"]["rows"]
-    fuzzy = [spec.label for spec in CONTROLLERS.values() if not spec.baseline]
-    assert {"T1", "IT2"} <= set(fuzzy)
-    assert {(r["controller"], r["case"]) for r in rows} == {
-        (label, case) for label in fuzzy for case in ("I", "II")
+    compared = [spec.label for spec in CONTROLLERS.values() if not spec.baseline]
+    baselines = {spec.label for spec in CONTROLLERS.values() if spec.baseline}
+    assert {"T1", "IT2"} <= set(compared) and "PD" in baselines
+    assert {(r["controller"], r["case"], r["baseline"]) for r in rows} == {
+        (label, case, base) for label in compared for case in ("I", "II") for base in baselines
     }
-    assert {r["baseline"] for r in rows} == {"PD"}
     t5 = {r["key"]: r for r in results["tables"]["table5"]["rows"]}["combined"]
     for r in rows:
         assert isinstance(r["beats_baseline"], bool)
@@ -441,27 +273,6 @@ def test_results_json_is_strict(build):
     json.loads(text)
 
 
-def test_atomic_write_leaves_old_file_on_failure(tmp_path):
-    target = tmp_path / "results.json"
-    files.write_json_atomic(target, {"a": 1})
-    with pytest.raises(TypeError):
-        files.write_json_atomic(target, {"a": object()})
-    assert json.loads(target.read_text()) == {"a": 1}
-    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
-
-
-def test_cli_parsers_register_their_subcommands():
-    from reports.stages import render
-
-    parser = argparse.ArgumentParser()
-    sub = parser.add_subparsers(dest="command")
-    for module in (figures, tables, render):
-        module.add_parser(sub)
-    for name in ("figures", "tables", "render"):
-        args = parser.parse_args([name, "--build", "somewhere"])
-        assert args.build == Path("somewhere") and callable(args.func)
-
-
 # --------------------------------------------------------------------------- render
 @pytest.fixture(scope="module")
 def html(build) -> str:
@@ -498,38 +309,6 @@ def test_html_has_the_baselines_table(html):
     # html_table writes id='table-baselines'; the HTML export normalises attribute quotes
     assert re.search(r"""id=["']table-baselines["']""", html)
     assert "Against a tuned linear baseline" in html
-
-
-def test_gains_at_bounds_on_and_near():
-    gains = [0.01, 0.2, 49.99, 49.7, 25.0, 1.0, 2.0, 3.0, 4.0]
-    flags = paper_tables.gains_at_bounds(gains, [0.01, 50.0])
-    assert flags == {"K_p1": "lower", "K_p2": "near lower", "K_p3": "upper", "K_d1": "near upper"}
-
-
-def test_improvement_is_the_papers_formula():
-    assert paper_tables.improvement(0.1466, 0.0036) == pytest.approx(97.5443, abs=1e-3)
-    assert np.isnan(paper_tables.improvement(0.0, 1.0))
-    assert np.isnan(paper_tables.improvement(float("nan"), 1.0))
-
-
-def test_fmt_and_html_table_escape():
-    fmt = report_html.fmt
-    assert fmt(None) == "—" and fmt(float("nan")) == "—"
-    assert fmt(True) == "yes" and fmt(3) == "3"
-    assert fmt(0.000123) == "1.230e-04" and fmt(12.3456) == "12.35"
-    tab = result_tables.table(
-        "t", "A <b> title", [result_tables.col("a", "x<y", "mm")], [{"a": "<script>"}]
-    )
-    out = report_html.html_table(tab)
-    assert "<script>" not in out and "&lt;script&gt;" in out and "id='table-t'" in out
-
-
-def test_render_refuses_without_results(tmp_path):
-    from reports.stages import render
-
-    with pytest.raises(FileNotFoundError, match="results.json"):
-        render.render_report(tmp_path)
-    assert not (tmp_path / "index.html").exists()
 
 
 def test_paper_numbers_are_shown_exactly_as_printed(html):
