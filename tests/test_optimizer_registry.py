@@ -70,7 +70,8 @@ def test_a_new_optimizer_module_is_registered_by_itself(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
                          capture_output=True, text=True)  # fmt: skip
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split("\n")[:2] == ["['sso', 'de', 'cmaes', 'random', 'probe']", "25"]
+    order = sorted([(opt.order, name) for name, opt in OPTIMIZERS.items()] + [(50, "probe")])
+    assert out.stdout.split("\n")[:2] == [str([name for _, name in order]), "25"]
 
 
 # One more optimizer (random batches, a stand-in for e.g. scipy's Nelder-Mead): one module.
