@@ -53,7 +53,8 @@ REPORT_ALL_SRC := $(wildcard model/*.py fuzzy/*.py sso/*.py reports/*.py reports
 ifneq ($(filter report export screenshot $(BUILD)/%,$(MAKECMDGOALS)),)
 include $(REPORT_VARS)
 endif
-$(REPORT_VARS): $(REPORT_ALL_SRC) | $(STAMP)
+# The installed environment is a prerequisite too: its it2rrr writes the file.
+$(REPORT_VARS): $(REPORT_ALL_SRC) $(STAMP)
 	@mkdir -p $(@D)
 	$(IT2RRR) list make > $@.tmp && mv -f $@.tmp $@
 

@@ -200,13 +200,11 @@ def _config() -> dict:
 
 
 def test_the_scenario_file_sets_the_documented_parameters():
-    assert TUNING.costs == {
-        "rmse_cartesian_ripple_limited": {"ripple_limit": 0.05},  # N m
-        "rmse_cartesian_ripple_weighted": {"ripple_weight": 1e-5},  # m/(N m)
-    }
+    assert TUNING.cost_parameters("rmse_cartesian_ripple_limited") == {"ripple_limit": 0.05}
+    assert TUNING.cost_parameters("rmse_cartesian_ripple_weighted") == {"ripple_weight": 1e-5}
     assert TUNING.cost_parameters("rmse_cartesian") == {}
-    for name, values in TUNING.costs.items():
-        assert values == COSTS[name].defaults()  # the file states the defaults explicitly
+    for name, cost in COSTS.items():  # the file states the defaults, or leaves them
+        assert TUNING.cost_parameters(name) == cost.defaults()
 
 
 def test_a_parameter_the_file_leaves_out_takes_its_default():
