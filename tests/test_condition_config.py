@@ -119,18 +119,21 @@ def test_base_then_combine_then_own_keys():
 
 
 def test_in_report_selects_the_report_conditions_in_file_order(tmp_path):
-    assert report_conditions() == ("sensors", "actuators", "delay", "mismatch", "realistic")
-    config = _file_conditions(noisy=NOISY, shown={"description": "z", "base": "delay",
+    tables = _file_conditions()["condition"]
+    flagged = tuple(n for n, t in tables.items() if t.get("in_report") is True)
+    assert flagged and "ideal" not in flagged
+    assert report_conditions() == flagged
+    config = _file_conditions(noisy=NOISY, shown={"description": "z", "base": flagged[0],
                                                   "in_report": True})  # fmt: skip
-    config["condition"]["delay"]["in_report"] = False
+    config["condition"][flagged[0]]["in_report"] = False
     names = parse_report_conditions(config, "file.toml")
-    assert names == ("sensors", "actuators", "mismatch", "realistic", "shown")
+    assert names == (*flagged[1:], "shown")
     assert "noisy" not in names  # the default is false, and a base's flag is not inherited
     path = tmp_path / "s.toml"
-    text = DEFAULT_CONFIG.read_text().replace("in_report = true\n", "", 2)
+    text = DEFAULT_CONFIG.read_text().replace("in_report = true\n", "", 2)  # the first two
     path.write_text(text + '\n[condition.noisy]\ndescription = "x"\nbase = "sensors"\n'
                     "noise_std = 6.4e-4\nin_report = true\n")  # fmt: skip
-    assert report_conditions(path) == ("delay", "mismatch", "realistic", "noisy")
+    assert report_conditions(path) == (*flagged[2:], "noisy")
 
 
 A = r"file.toml \[condition.a\]: "
