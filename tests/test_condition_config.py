@@ -123,17 +123,18 @@ def test_in_report_selects_the_report_conditions_in_file_order(tmp_path):
     flagged = tuple(n for n, t in tables.items() if t.get("in_report") is True)
     assert flagged and "ideal" not in flagged
     assert report_conditions() == flagged
-    config = _file_conditions(noisy=NOISY, shown={"description": "z", "base": flagged[0],
-                                                  "in_report": True})  # fmt: skip
+    # names no scenario file uses, so that the file may define any condition
+    config = _file_conditions(test_noisy=NOISY, test_shown={"description": "z",
+                              "base": flagged[0], "in_report": True})  # fmt: skip
     config["condition"][flagged[0]]["in_report"] = False
     names = parse_report_conditions(config, "file.toml")
-    assert names == (*flagged[1:], "shown")
-    assert "noisy" not in names  # the default is false, and a base's flag is not inherited
+    assert names == (*flagged[1:], "test_shown")
+    assert "test_noisy" not in names  # the default is false, and a base's flag is not inherited
     path = tmp_path / "s.toml"
     text = DEFAULT_CONFIG.read_text().replace("in_report = true\n", "", 2)  # the first two
-    path.write_text(text + '\n[condition.noisy]\ndescription = "x"\nbase = "sensors"\n'
+    path.write_text(text + '\n[condition.test_noisy]\ndescription = "x"\nbase = "sensors"\n'
                     "noise_std = 6.4e-4\nin_report = true\n")  # fmt: skip
-    assert report_conditions(path) == (*flagged[2:], "noisy")
+    assert report_conditions(path) == (*flagged[2:], "test_noisy")
 
 
 A = r"file.toml \[condition.a\]: "
