@@ -29,7 +29,7 @@ STATIC_INCONSISTENCIES: tuple[dict[str, str], ...] = (
     {"id": "table1_sign", "title": "Sign of Table 1 against the printed error",
      "detail": "Table 1 maps (e = PB, de = Z) to NM, i.e. it is written for e = measured - "
                "desired; with the printed e = desired - measured the loop is a positive "
-               "feedback. We feed the FLC measured - desired (reports/control/registry.py)."},
+               "feedback. We feed the FLC measured - desired (reports/control/laws.py)."},
     {"id": "sso_weights", "title": "Maximisation in the SSO weights",
      "detail": "Eqs. 45-47 define best = max J and worst = min J (maximisation) while the "
                "tuning minimises the tracking error; we use best = min J, worst = max J."},
