@@ -44,7 +44,8 @@ round-trip: ``(a / K_p) * K_p`` is not ``a`` for every float.
 What the format cannot say, and what the reader does
 ----------------------------------------------------
 * K: an ``evalfis`` option in MATLAB, not part of a FIS. Written as
-  ``% it2rrr.NumSamplePoints = K``; without it the reader takes 101 (MATLAB's default).
+  ``% it2rrr.NumSamplePoints = K``; without it the reader takes 101 (MATLAB's default), and
+  it refuses K above :data:`fuzzy.interchange.MAX_POINTS` (100,001).
 * Which exact Karnik-Mendel implementation (``closed_form``, ``km``, ``ekm``, ``eiasc``: the
   same interval) and ``max_iterations``: ``% it2rrr.TypeReducer`` and
   ``% it2rrr.MaxIterations``; without them, ``TypeReductionMethod`` decides
@@ -59,7 +60,9 @@ What the format cannot say, and what the reader does
 Exactness: numbers are written with ``repr`` (the shortest text that reads back to the same
 double) and read with ``float``; each lag is chosen among the doubles next to
 ``(lower_foot - foot) / (apex - foot)`` so that ``foot + lag (apex - foot)`` rebuilds the
-lower foot bit for bit. Malformed text raises :class:`FisFormatError` naming the line.
+lower foot bit for bit. Malformed text raises :class:`FisFormatError` naming the line: also
+a key given twice in one section (``MF1=`` twice: which one wins is no reading of the file) or
+a note given twice, and integers in other than ASCII digits.
 """
 
 from __future__ import annotations
@@ -209,7 +212,7 @@ def from_fis(text: str, source: str = "<fis text>") -> InterchangeController:
     name, _ = reader.string("System", "Name")
     parts = {field: _read_variable(reader, sec, field, it2) for sec, _, field in _VARIABLES}
     options: dict[str, Any] = {"rule_table": _read_rules(reader, parts)}
-    options["n_points"] = _note(reader, "NumSamplePoints", reader.integer, _MATLAB_DEFAULT_POINTS)
+    options["n_points"] = _note(reader, "NumSamplePoints", reader.points, _MATLAB_DEFAULT_POINTS)
     if it2:
         method, line = reader.string("System", "TypeReductionMethod")
         if method not in _FROM_MATLAB:

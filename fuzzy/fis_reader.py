@@ -6,7 +6,13 @@ import re
 from functools import partial
 from typing import Any
 
-from fuzzy.interchange import build_partition, finite_number, format_errors, lower_triangle
+from fuzzy.interchange import (
+    MAX_POINTS,
+    build_partition,
+    finite_number,
+    format_errors,
+    lower_triangle,
+)
 from fuzzy.sets import Triangle
 
 
@@ -22,6 +28,7 @@ _VECTOR = re.compile(r"^\[([^\]]*)\]$")
 _MF = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]\s*(.*)$")
 _TYPE2_TAIL = re.compile(r"^,\s*([^,\[\]\s]+)\s*,\s*(\[[^\]]*\]|[^,\[\]\s]+)$")
 _RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
+_INTEGER = re.compile(r"[+-]?[0-9]+")  # ASCII only: int() also reads other scripts' digits
 
 
 class _Reader:
@@ -40,6 +47,7 @@ class _Reader:
             if line.startswith("%"):
                 note = _NOTE.match(line)
                 if note:
+                    self._once(self.notes, note.group(1), "note it2rrr.", number)
                     self.notes[note.group(1)] = (note.group(2), number)
                 continue
             header = _SECTION.match(line)
@@ -56,7 +64,12 @@ class _Reader:
                 entry = _KEY.match(line)
                 if not entry:
                     self.fail(number, f"expected Key=Value in [{current}], got {line!r}")
+                self._once(self.sections[current], entry.group(1), f"[{current}] ", number)
                 self.sections[current][entry.group(1)] = (entry.group(2).strip(), number)
+
+    def _once(self, seen: dict[str, tuple[str, int]], key: str, where: str, number: int) -> None:
+        if key in seen:  # which one would win is no reading of the file: refuse both
+            self.fail(number, f"{where}{key} is given twice (first on line {seen[key][1]})")
 
     def fail(self, line: int | None, message: str):
         where = self.source if line is None else f"{self.source}:{line}"
@@ -81,10 +94,15 @@ class _Reader:
         return match.group(1), line
 
     def integer(self, raw: str, line: int, what: str) -> int:
-        try:
-            return int(raw)
-        except ValueError:
-            self.fail(line, f"{what} must be an integer, got {raw!r}")
+        if not _INTEGER.fullmatch(raw) or len(raw) > 18:  # 18 digits: far from int's own limit
+            self.fail(line, f"{what} must be an integer (ASCII digits), got {raw[:40]!r}")
+        return int(raw)
+
+    def points(self, raw: str, line: int, what: str) -> int:
+        count = self.integer(raw, line, what)
+        if count > MAX_POINTS:
+            self.fail(line, f"{what} = {count} is more than the {MAX_POINTS} points read")
+        return count
 
     def number(self, raw: str, line: int, what: str) -> float:
         return finite_number(raw, lambda m: self.fail(line, f"{what} must be {m}, got {raw!r}"))

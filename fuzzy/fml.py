@@ -45,7 +45,8 @@ What FML cannot say, and what the reader does
 
   The tuned joint applies ``u = k_o * FML(sat(k_p * e), sat(k_d * de))`` with ``e =
   theta_measured - theta_desired`` (rad), ``de`` its rate (rad/s), ``u`` in N m. Without
-  the element the reader takes K = 101, the ``closed_form`` reducer and ``gains=None``.
+  the element the reader takes K = 101, the ``closed_form`` reducer and ``gains=None``;
+  ``points`` must be ASCII decimal digits, at most :data:`fuzzy.interchange.MAX_POINTS`.
 * The schema types numbers as ``xs:float``; we write the shortest decimal of each double
   (``repr``), which our reader reads back bit for bit (a single-precision reader rounds to
   about 1e-7).
@@ -76,6 +77,7 @@ from fuzzy.fml_vocabulary import (
     _q,
 )
 from fuzzy.interchange import (
+    MAX_POINTS,
     InterchangeController,
     build_controller,
     check_gains,
@@ -223,8 +225,10 @@ def from_fml(text: str, source: str = "<fml text>") -> InterchangeController:
     if extension:
         ext, at = extension[0], "<it2rrr:settings>"
         points = reader.attr(ext, "points", at, "101")
-        if not points.isdigit():
-            reader.fail(at, f"attribute points={points!r} is not a positive integer")
+        if not re.fullmatch("[0-9]{1,18}", points):  # ASCII: str.isdigit and int take "²", "١"
+            reader.fail(at, f"attribute points={points[:40]!r} is not a positive integer")
+        if int(points) > MAX_POINTS:
+            reader.fail(at, f"attribute points={points} is more than the {MAX_POINTS} points read")
         options["n_points"] = int(points)
         if any(k in ext.attrib for k in ("k_p", "k_d", "k_o")):
             gains = tuple(reader.number(ext, k, at) for k in ("k_p", "k_d", "k_o"))

@@ -93,6 +93,8 @@ def _variables(reader: _Reader, kb: ET.Element, it2: bool) -> dict[str, Any]:
             at = f"{where}/<fuzzyTerm name={term_name!r}>"
             if term.get("complement", "false").lower() != "false":
                 reader.fail(at, "complemented terms are not supported")
+            if term_name in terms:  # names are xs:ID: the last would silently win
+                reader.fail(at, "a second term of this name (term names are unique)")
             terms[term_name] = _triangle(reader, term, at)
         prefix = f"{var}_"
         if not all(t.startswith(prefix) for t in terms):

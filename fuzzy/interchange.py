@@ -40,6 +40,9 @@ __all__ = [
 
 #: The gains' names, in their order: ``(K_p, K_d, K_o)`` in 1/rad, s/rad and N m.
 GAIN_KEYS = ("K_p", "K_d", "K_o")
+#: The largest K (output grid points) the readers accept: far beyond any controller's K = 101
+#: (ours, MATLAB's default), a few MB of arrays; more (200000000: over 10 GB) is refused.
+MAX_POINTS = 100_001
 
 
 @dataclass(frozen=True)
@@ -68,8 +71,7 @@ class InterchangeController:
     @cached_property
     def controller(self) -> T1Controller | IT2Controller:
         """The rebuilt controller (built once, on first access)."""
-        cls = IT2Controller if self.kind == "it2" else T1Controller
-        return cls.from_settings(self.settings)
+        return (IT2Controller if self.kind == "it2" else T1Controller).from_settings(self.settings)
 
 
 def settings_of(controller: Any) -> T1Settings | IT2Settings:
@@ -276,7 +278,6 @@ def lower_triangle(abc: Sequence[float], scale: float, lags: Sequence[float]) ->
     fuzzy.sets.Triangle
         Apex ``b``, height ``scale``, feet ``lower_foot(a, b, LagL)`` and
         ``lower_foot(c, b, LagR)``.
-
     """
     if len(lags) not in (1, 2) or not all(0.0 <= g < 1.0 for g in lags):
         raise ValueError("the lag must be one or two numbers in [0, 1)")
@@ -391,9 +392,8 @@ def read_text(path: str | Path, error: type[ValueError]) -> tuple[str, str]:
     (str, str)
         The text, and the path as text (for the reader's messages).
     """
-    path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise error(f"{path}: cannot be read: {exc}") from None
     return text, str(path)

@@ -108,9 +108,10 @@ class Drive:
     delay_periods: int = 0
 
     def __post_init__(self) -> None:
-        limit = _number("drive", "torque_limit", self.torque_limit, allow_inf=True)
-        if limit <= 0:
-            raise ValueError(f"drive.torque_limit must be > 0 N m, got {limit!r}")
+        limit = _number("drive", "torque_limit", self.torque_limit, low=-math.inf,
+                        allow_inf=True)  # fmt: skip
+        if limit <= 0:  # one bound, > 0: a zero limit would cut the drive off
+            raise ValueError(f"drive.torque_limit must be > 0 N m (inf: no limit), got {limit!r}")
         _number("drive", "delay_periods", self.delay_periods, integer=True)
         if self.delay_periods not in (0, 1):
             raise ValueError(f"drive.delay_periods must be 0 or 1, got {self.delay_periods!r}")
@@ -214,6 +215,29 @@ class PlantCondition:
         return all(getattr(self, f.name) == f.default_factory() for f in fields(self)
                    if f.name not in ("name", "description"))  # fmt: skip
 
+    def check_period(self, control_period: float) -> None:
+        """Refuse settings that the sampled loop of ``control_period`` cannot honour.
+
+        Parameters
+        ----------
+        control_period : float
+            The loop's control period, s.
+
+        Raises
+        ------
+        ValueError
+            For a ``velocity_cutoff`` above the Nyquist frequency ``1 / (2 control_period)``
+            (a filter the sampled loop cannot represent), naming the condition, the key and
+            the limit.
+        """
+        nyquist = 0.5 / control_period
+        if self.sensors.velocity_cutoff > nyquist:
+            raise ValueError(
+                f"condition {self.name!r}: velocity_cutoff = {self.sensors.velocity_cutoff:g} Hz "
+                f"is above the Nyquist frequency {nyquist:g} Hz of the "
+                f"{control_period * 1e3:g} ms control period; it must be <= {nyquist:g} Hz"
+            )
+
     def changes_plant(self) -> bool:
         """True when the plant's parameters differ from the nominal ones."""
         return self.friction != Friction() or self.mismatch != Mismatch()
@@ -233,10 +257,24 @@ class PlantCondition:
             with the mismatch applied (lengths first, so that uniform-bar centres and
             inertias follow them; then masses and inertias scaled; then payload and rotor
             inertia added) and the friction set.
+
+        Raises
+        ------
+        ValueError
+            When a length offset makes a link length zero or negative, naming the condition
+            and the key.
         """
         if not self.changes_plant():
             return nominal
         m, f = self.mismatch, self.friction
+        for key, link in (("active_length_offset", "active"), ("passive_length_offset", "passive")):
+            offset = getattr(m, key)
+            length = getattr(nominal, f"{link}_link_length") + offset
+            if not length > 0:
+                raise ValueError(
+                    f"condition {self.name!r}: mismatch: {key} = {offset:g} m makes the {link} "
+                    f"link length {length:g} m; it must stay positive"
+                )
         plant = nominal.replace(
             active_link_length=nominal.active_link_length + m.active_length_offset,
             passive_link_length=nominal.passive_link_length + m.passive_length_offset,

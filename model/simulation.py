@@ -21,6 +21,7 @@ infeasible: failure is an outcome, not an exception, so one bad member never spo
 from __future__ import annotations
 
 import itertools
+import os
 import threading
 from collections.abc import Callable
 
@@ -50,6 +51,7 @@ __all__ = [
     "computed_torque_law",
     "default_workers",
     "RolloutEvaluationError",
+    "check_rollout_memory",
 ]
 
 
@@ -58,6 +60,61 @@ Disturbance = Callable[[np.ndarray], np.ndarray]
 
 class RolloutEvaluationError(RuntimeError):
     """The compiled rollout returned a non-zero status (CasADi's evaluation failed)."""
+
+
+#: Float64 values a simulator holds per control step for one rollout, counted from the
+#: buffers it allocates: in ``ClosedLoopSimulator.__init__`` the time (1), the desired
+#: path, velocity and acceleration (6), their stacked copy (6), the desired joint angles
+#: and rates (6), disturbance and noise (6) and their contiguous constant copies (up to 18);
+#: per rollout a worker slot (10, model/_workers.py), the batch arrays of ``simulate_many``
+#: (10) and the result's series (about 17, model/simulation_result.py). About 80.
+FLOATS_PER_STEP = 80
+
+
+def _memory_cap() -> int:
+    """Return the physical memory of the machine, bytes (64 GiB when the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return 64 * 2**30
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n < 1024:
+            return f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"
+
+
+def check_rollout_memory(duration: float, control_period: float) -> int:
+    """Return the number of control steps of ``duration``; refuse one that cannot fit.
+
+    The estimate is simple and honest, not a measurement: steps x
+    :data:`FLOATS_PER_STEP` x 8 bytes, against this machine's physical memory (the cap),
+    checked before any buffer is allocated.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time, s.
+    control_period : float
+        The loop's control period, s.
+
+    Raises
+    ------
+    ValueError
+        When one rollout would need more memory than the cap (both are said).
+    """
+    n_steps = int(round(duration / control_period))
+    need, cap = n_steps * FLOATS_PER_STEP * 8, _memory_cap()
+    if need > cap:
+        raise ValueError(
+            f"duration {duration:g} s is {n_steps:,} control periods of {control_period:g} s: "
+            f"one rollout would need about {_bytes(need)} of memory (about {FLOATS_PER_STEP} "
+            f"floats per step), more than this machine's {_bytes(cap)}; shorten the duration"
+        )
+    return n_steps
 
 
 class ClosedLoopSimulator:
@@ -131,7 +188,7 @@ class ClosedLoopSimulator:
         duration = trajectory.duration if duration is None else float(duration)
         if not np.isfinite(duration):
             raise ValueError(f"duration must be finite, got {duration!r}")
-        self.n_steps = int(round(duration / h))
+        self.n_steps = check_rollout_memory(duration, h)  # before any buffer is allocated
         if self.n_steps < 1:
             raise ValueError(f"duration {duration} s is shorter than one control period ({h} s)")
         self.t = np.arange(self.n_steps) * h

@@ -54,6 +54,7 @@ from pathlib import Path
 from typing import Any
 
 from model.conditions import Drive, Friction, Mismatch, PlantCondition, Sensors
+from model.parameters import RobotParameters
 
 __all__ = [
     "IDEAL", "CONDITION_KEYS", "load_conditions", "parse_conditions", "parse_report_conditions",
@@ -152,7 +153,10 @@ def parse_conditions(config: dict[str, Any], where: str = "config") -> dict[str,
         For a missing ``[condition]`` table or ``ideal`` condition, an ``ideal`` that sets
         anything but a description, an unknown key or condition name (of ``base`` or
         ``combine``), a key set twice, a cycle of ``base`` and ``combine``, a missing
-        description, a non-boolean ``in_report`` or a value the element refuses, naming the
+        description, a non-boolean ``in_report``, a value the element refuses, a
+        ``velocity_cutoff`` above the Nyquist frequency of the file's ``[loop]
+        control_period``, or a length offset that leaves the default robot
+        (:class:`model.parameters.RobotParameters`) a link length <= 0, naming the
         condition and the key.
     """
     tables = config.get("condition")
@@ -179,8 +183,24 @@ def parse_conditions(config: dict[str, Any], where: str = "config") -> dict[str,
                 parts[element] = kind(**own)
             except (TypeError, ValueError) as error:
                 raise ValueError(f"{at}: {error}") from None
-        conditions[name] = PlantCondition(name=name, description=description, **parts)
+        condition = PlantCondition(name=name, description=description, **parts)
+        try:
+            if (period := _control_period(config)) is not None:
+                condition.check_period(period)
+            condition.plant_parameters(RobotParameters())  # derived lengths stay positive
+        except ValueError as error:
+            raise ValueError(f"{at}: {str(error).removeprefix(f'condition {name!r}: ')}") from None
+        conditions[name] = condition
     return conditions
+
+
+def _control_period(config: dict[str, Any]) -> float | None:
+    """The ``[loop] control_period`` of the file, or None when it is not a positive number."""
+    loop = config.get("loop")
+    period = loop.get("control_period") if isinstance(loop, dict) else None
+    if isinstance(period, bool) or not isinstance(period, int | float) or not period > 0:
+        return None  # the scenario reader refuses it, naming [loop]
+    return float(period)
 
 
 def parse_report_conditions(config: dict[str, Any], where: str = "config") -> tuple[str, ...]:

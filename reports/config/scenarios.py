@@ -23,6 +23,7 @@ from reports.config.strict import number as _number
 from reports.config.strict import require as _require
 from reports.config.strict import table as _table
 from reports.config.tuning import TuningSettings, parse_tuning
+from reports.files.io import read_text
 
 __all__ = ["DEFAULT_CONFIG", "Scenario", "load_config", "read_config", "parse_config"]
 
@@ -109,11 +110,14 @@ def read_config(path: str | Path | None = None) -> tuple[dict[str, Any], str]:
     Raises
     ------
     ValueError
-        For a file that is not valid TOML, naming it.
+        For a file that is not valid TOML, not a file, unreadable or not UTF-8, naming it.
+    FileNotFoundError
+        When the file does not exist.
     """
     path = Path(path) if path is not None else DEFAULT_CONFIG
+    text = read_text(path, "scenario file")
     try:
-        config = tomllib.loads(path.read_text())
+        config = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{path}: not valid TOML: {error}") from error
     return config, str(path)

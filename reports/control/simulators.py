@@ -90,11 +90,19 @@ def scenario_simulator(
         The plant condition: its sensors and drive join the loop settings, its friction and
         mismatch make the plant differ from ``robot``, which stays the model the desired
         joint angles come from. Default: the ideal plant.
+
+    Raises
+    ------
+    ValueError
+        For a condition the loop cannot honour (a ``velocity_cutoff`` above the Nyquist
+        frequency of the scenario's control period, :meth:`PlantCondition.check_period`) or
+        a plant it cannot build (:meth:`PlantCondition.plant_parameters`).
     """
     disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
     model = robot if robot is not None else Robot3RRR()
     plant, settings = model, scenario.loop
     if condition is not None:
+        condition.check_period(settings.control_period)
         settings = dataclasses.replace(settings, sensors=condition.sensors, drive=condition.drive)
         if condition.changes_plant():
             plant = Robot3RRR(condition.plant_parameters(model.params))

@@ -25,6 +25,7 @@ __all__ = [
     "num",
     "read_json",
     "read_npz",
+    "read_text",
     "save_png",
 ]
 
@@ -150,6 +151,43 @@ def _require(path: Path) -> None:
         )
 
 
+def read_text(path: str | os.PathLike[str], what: str = "file") -> str:
+    """Read a user-given text file as UTF-8, every mistake a one-line error naming it.
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    what : str
+        What the file is, for the messages (e.g. ``"scenario file"``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When ``path`` does not exist.
+    ValueError
+        When ``path`` is not a regular file (a directory), cannot be read (permissions, an
+        I/O error) or is not UTF-8 text (a binary file).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{what} {path} does not exist")
+    if not path.is_file():
+        raise ValueError(f"{what} {path} is not a file")
+    try:
+        data = path.read_bytes()
+    except PermissionError:
+        raise ValueError(f"{what} {path} cannot be read: permission denied") from None
+    except OSError as error:
+        raise ValueError(f"{what} {path} cannot be read: {error.strerror or error}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(
+            f"{what} {path} is not UTF-8 text (byte {error.start}): a binary file?"
+        ) from None
+
+
 def read_json(path: Path) -> dict[str, Any]:
     """Read a JSON file, with a clear error naming the stage that should have written it.
 
@@ -157,10 +195,19 @@ def read_json(path: Path) -> dict[str, Any]:
     ----------
     path : Path
         The file.
+
+    Raises
+    ------
+    FileNotFoundError
+        When ``path`` does not exist (naming the stage that writes it).
+    ValueError
+        When it is not a readable UTF-8 file (:func:`read_text`), not valid JSON, or not
+        a JSON object.
     """
+    path = Path(path)
     _require(path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_text(path, "JSON file"))
     except json.JSONDecodeError as error:
         raise ValueError(f"{path}: not valid JSON: {error}") from None
     if not isinstance(data, dict):

@@ -83,12 +83,10 @@ def made_with(config_path: str | os.PathLike[str] | None) -> Made:
     config_path : path-like or None
         The scenario file (None: ``reports/config/scenarios.toml``).
     """
-    import tomllib
-
-    from reports.config.scenarios import DEFAULT_CONFIG, parse_config
+    from reports.config.scenarios import DEFAULT_CONFIG, parse_config, read_config
 
     path = Path(config_path) if config_path is not None else DEFAULT_CONFIG
-    config = tomllib.loads(path.read_text())
+    config, _ = read_config(path)  # one-line errors naming the file (read_text)
     scenarios, _ = parse_config(config, str(path))
     loop = next(iter(scenarios.values())).loop
     return Made(repo_relative(path), config, dataclasses.asdict(loop))

@@ -3,6 +3,8 @@
 There is one controller per active joint, so ``--out FILE`` names three files: the joint
 number is appended to FILE's stem, ``DIR/NAME_joint1.EXT``, ``DIR/NAME_joint2.EXT`` and
 ``DIR/NAME_joint3.EXT`` (EXT is FILE's suffix, or ``.fis`` / ``.fml`` when FILE has none).
+A suffix naming the other format (``--format fis --out x.fml``, any case) is refused; any
+other suffix (``x.txt``, ``x.v2``) is kept as given, the text being that of ``--format``.
 Joint i holds the normalised controller and its tuned gains ``K_pi, K_di, K_oi`` (read from
 ``BUILD/tune_NAME.json``); it applies ``tau_i = K_oi * FLC(sat(K_pi e_i), sat(K_di de_i))``
 with ``e_i = theta_measured - theta_desired`` (rad, the sign Table 1 is written for) and
@@ -51,7 +53,19 @@ def joint_paths(out: Path, fmt: str) -> list[Path]:
         The ``--out`` path.
     fmt : {"fis", "fml"}
         The format (its suffix when ``out`` has none).
+
+    Raises
+    ------
+    ValueError
+        When ``out``'s suffix is the other format's (``.fml`` for ``fis``): FIS text in a
+        ``.fml`` file. Other suffixes are kept.
     """
+    for other, (_, other_suffix) in FORMATS.items():
+        if other != fmt and out.suffix.lower() == other_suffix:
+            raise ValueError(
+                f"--out {out}: the suffix {out.suffix} is that of --format {other}, "
+                f"not of --format {fmt} (choose one)"
+            )
     suffix = out.suffix or FORMATS[fmt][1]
     stem = out.stem if out.suffix else out.name
     return [out.with_name(f"{stem}_joint{j}{suffix}") for j in (1, 2, 3)]

@@ -18,8 +18,9 @@ Needs the ``study`` extra (``pip install 'it2rrr[study]'``) and the extra of eac
 the study names (``optimizers`` for DE and CMA-ES); a missing one is said before any work.
 
 Exit status: 0 when every task has its record, 1 when some tasks failed (the others are
-kept; a rerun retries the failed ones), 2 for a bad study file or output folder or a
-missing extra.
+kept; a rerun retries the failed ones), 2 for a bad study file or output folder, a missing
+extra, a budget above the cap without ``--force``, or a Dask scheduler that cannot be
+reached or has no worker, 130 on Ctrl-C (the finished tasks are kept).
 """
 
 from __future__ import annotations
@@ -60,6 +61,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     parser.add_argument(
+        "--force", action="store_true",
+        help="run a budget above the cap (reports.study.spec.MAX_BUDGET evaluations per tuning)",
+    )  # fmt: skip
+    parser.add_argument(
         "--estimate", type=positive_int, nargs="+", metavar="N",
         help="print the study's size and its wall time on N rollouts at once (e.g. 1 2 32 "
         "workers), run nothing",
@@ -85,7 +90,16 @@ def print_estimates(spec, out: Path, tasks, slots: list[int]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study, write its table, statistics, figures and summary; return the status."""
-    spec = load_spec(args.spec)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:
+        print("it2rrr study: interrupted; the finished tasks' records are kept (a rerun "
+              "runs the rest)", file=sys.stderr)  # fmt: skip
+        return 130
+
+
+def _run(args: argparse.Namespace) -> int:
+    spec = load_spec(args.spec, force=args.force)
     require_extras(spec, args.scheduler)
     out = args.out if args.out is not None else DEFAULT_OUT / spec.name
     check_writable(out / "summary.json")

@@ -13,6 +13,7 @@ while it runs, a progress line on stderr.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -31,7 +32,17 @@ from reports.study import store
 from reports.study.runner import Task, rollout_seconds, run_task
 from reports.study.spec import StudySpec
 
-__all__ = ["StudyRun", "estimate", "require_extras", "run_study"]
+__all__ = ["CONNECT_TIMEOUT_S", "WORKER_WAIT_S", "ClusterError", "StudyRun", "estimate",
+           "require_extras", "run_study"]  # fmt: skip
+
+#: Seconds to reach a Dask scheduler: one that answers at all does so within a second.
+CONNECT_TIMEOUT_S = 5.0
+#: Seconds to wait for its first worker (time to start ``dask worker`` by hand), not forever.
+WORKER_WAIT_S = 60.0
+
+
+class ClusterError(ValueError):
+    """A Dask scheduler that cannot be reached or has no worker (``it2rrr study`` exits 2)."""
 
 
 @dataclass
@@ -195,8 +206,38 @@ class _Progress:
               f"rollouts/s, about {left} left", end=end, file=sys.stderr, flush=True)  # fmt: skip
 
 
+def _ignore_sigint() -> None:
+    """In a worker process: leave Ctrl-C to the parent, which stops the pool (no tracebacks)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _local_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(workers, mp_context=get_context("spawn"))
+    return ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
+                               initializer=_ignore_sigint)  # fmt: skip
+
+
+def _terminate(executor: Executor) -> None:
+    """Stop the worker processes of a local pool at once (their tasks are lost, not kept)."""
+    for process in list((getattr(executor, "_processes", None) or {}).values()):
+        process.terminate()
+
+
+def _connect(scheduler: str):
+    """A ``distributed.Client`` of ``scheduler`` with at least one worker, or ClusterError."""
+    from distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as error:
+        raise ClusterError(f"cannot reach the Dask scheduler {scheduler} within "
+                           f"{CONNECT_TIMEOUT_S:g} s: {error}") from None  # fmt: skip
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except (OSError, TimeoutError):
+        client.close()
+        message = f"no worker after {WORKER_WAIT_S:g} s (start one: dask worker {scheduler})"
+        raise ClusterError(f"the Dask scheduler {scheduler} has {message}") from None
+    return client
 
 
 def run_study(
@@ -255,6 +296,11 @@ def run_study(
     ------
     reports.files.extras.MissingExtraError
         Before any task runs, when a library it needs is missing (:func:`require_extras`).
+    ClusterError
+        When ``scheduler`` cannot be reached within :data:`CONNECT_TIMEOUT_S` or has no
+        worker after :data:`WORKER_WAIT_S`.
+    KeyboardInterrupt
+        On Ctrl-C: the local worker processes are stopped, the records written so far kept.
     """
     from reports.study.runner import make_tasks
 
@@ -271,14 +317,14 @@ def run_study(
         slots, where = workers or 1, "the given executor"
         threads = rollout_threads or 1
     elif scheduler is not None:
-        from distributed import Client
-
-        client = Client(scheduler)
+        client = _connect(scheduler)
         executor = client.get_executor(pure=False)
         slots = sum(client.nthreads().values())
         threads, where = rollout_threads or 1, f"the Dask cluster {scheduler} ({slots} threads)"
     else:
-        n = workers or cores
+        n = max(1, min(workers or cores, len(todo)))  # no idle process
+        if workers is not None and workers > n:
+            print(f"study: --workers {workers} capped at {n}: {len(todo)} task(s) to run")
         threads = rollout_threads or max(1, cores // n)
         slots, where = min(n * threads, cores), f"{n} local processes x {threads} thread(s)"
         executor = _local_pool(n)
@@ -323,7 +369,7 @@ def run_study(
                 lost = broken + list(futures.values())
                 futures.clear()
                 executor.shutdown(wait=False, cancel_futures=True)
-                executor = _local_pool(workers or cores)
+                executor = _local_pool(n)
                 for task in lost:
                     retries[task.key] += 1
                     if retries[task.key] > max_retries:
@@ -333,6 +379,11 @@ def run_study(
                     futures[executor.submit(run_task, task, threads)] = task
                     run.resubmitted += 1
         return run
+    except KeyboardInterrupt:
+        run.interrupted = True
+        if owned and client is None:
+            _terminate(executor)
+        raise
     finally:
         for future in futures:
             future.cancel()

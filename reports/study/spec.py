@@ -38,17 +38,25 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from model.simulation import check_rollout_memory
 from reports.config.costs import COSTS
 from reports.config.scenarios import DEFAULT_CONFIG
 from reports.control.registry import CONTROLLERS
+from reports.files.io import read_text
 from reports.optimizers import OPTIMIZERS
 from reports.records.typed import Made, made_with
 
-__all__ = ["SAME_CONDITION", "Evaluation", "StudySpec", "condition_names", "load_spec"]
+__all__ = [
+    "MAX_BUDGET", "SAME_CONDITION", "Evaluation", "StudySpec", "condition_names", "load_spec",
+]  # fmt: skip
 
 #: The evaluation condition that stands for the task's own tuning condition.
 SAME_CONDITION = "same"
 STUDIES_DIR = Path(__file__).resolve().parent / "specs"
+#: The largest ``budget`` a study runs without ``force``: 10^6 cost evaluations per tuning,
+#: a thousand times the paper's (about 1,000), already hours of one core per tuning at tens
+#: of ms per rollout; a larger value is far more likely a typo than a plan.
+MAX_BUDGET = 10**6
 _KEYS = (
     "description", "scenarios", "controllers", "optimizers", "conditions", "costs", "seeds",
     "budget", "case", "duration", "evaluate", "settings",
@@ -239,13 +247,15 @@ def _settings(data: dict, where: str, optimizers: tuple[str, ...], tuning: Any) 
     return out
 
 
-def load_spec(path: str | Path) -> StudySpec:
+def load_spec(path: str | Path, *, force: bool = False) -> StudySpec:
     """Read and validate a study file.
 
     Parameters
     ----------
     path : path-like
         The TOML file; a bare name such as ``"quick"`` means ``reports/study/specs/quick.toml``.
+    force : bool
+        Accept a ``budget`` above :data:`MAX_BUDGET` (``it2rrr study --force``).
 
     Returns
     -------
@@ -255,18 +265,22 @@ def load_spec(path: str | Path) -> StudySpec:
     ------
     ValueError
         For invalid TOML, an unknown key, a value of the wrong type or range, an unknown
-        name, or a budget below an optimizer's minimum; the file and the key are named.
+        name, a budget below an optimizer's minimum or, without ``force``, above
+        :data:`MAX_BUDGET`; the file and the key are named. Also for a path that is not a
+        file, cannot be read or is not UTF-8, and for a ``duration`` whose rollout would not
+        fit in memory (the estimate is said).
     FileNotFoundError
         When the file does not exist.
     """
     path = Path(path)
     if not path.suffix and not path.exists():
         path = STUDIES_DIR / f"{path}.toml"
-    if not path.is_file():
+    if not path.exists():
         raise FileNotFoundError(f"study file {path} does not exist")
     where = str(path)
+    text = read_text(path, "study file")  # not a file, unreadable, not UTF-8: named
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{where}: not valid TOML: {error}") from None
     if unknown := sorted(set(data) - set(_KEYS)):
@@ -298,6 +312,10 @@ def load_spec(path: str | Path) -> StudySpec:
         raise ValueError(f"{where}: missing key 'seeds' (a list, or {{count = N, base = S}})")
     seeds = _seeds(data["seeds"], where)
     budget = _integer(data.get("budget", tuning.budget), where, "budget", 1)
+    if budget > MAX_BUDGET and not force:
+        raise ValueError(f"{where}: budget = {budget:,} is above the cap of {MAX_BUDGET:,} "
+                         "evaluations per tuning (MAX_BUDGET); force it with it2rrr study "
+                         "--force")  # fmt: skip
     case = data.get("case", "I")
     if not isinstance(case, str) or case not in cases:
         raise ValueError(f"{where}: case must be one of the scenario file's {cases}, got {case!r}")
@@ -308,6 +326,10 @@ def load_spec(path: str | Path) -> StudySpec:
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"{where}: duration must be a positive finite time, s: {duration!r}")
         duration = float(duration)
+        try:  # refused here, before any task, rather than as a failed task per rollout
+            check_rollout_memory(duration, scenarios[case].loop.control_period)
+        except ValueError as error:
+            raise ValueError(f"{where}: {error}") from None
     evaluate = _evaluations(data.get("evaluate", []), where, cases, known_conditions)
     settings = _settings(data, where, optimizers, tuning)
     for name in optimizers:

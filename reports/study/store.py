@@ -58,17 +58,70 @@ def _path(out: Path, task: Task) -> Path:
     return Path(out) / "tasks" / task.file_name
 
 
+#: The parts of a task record the study reads (:func:`table_rows`, :func:`write_record`),
+#: checked by :func:`read_record`: top-level keys, then those of its tables.
+_RECORD_KEYS = ("key", "code_version", "task", "result", "timing")
+_TABLE_KEYS = {
+    "task": (),
+    "result": ("gains", "gain_names", "best_cost", "cost_unit", "nfev", "n_failed",
+               "best_so_far", "tuned", "evaluations"),
+    "timing": ("wall_time_s", "rollouts"),
+}  # fmt: skip
+_RUN_KEYS = ("feasible", "reason", "cost", *[k for k in METRICS if k != "cost"])
+
+
+def _missing(data: dict[str, Any]) -> str | None:
+    """The first part of a task record that is missing or of the wrong kind, or None."""
+    for key in _RECORD_KEYS:
+        if key not in data:
+            return key
+    for table, keys in _TABLE_KEYS.items():
+        if not isinstance(data[table], dict):
+            return f"{table} (not a table)"
+        for key in keys:
+            if key not in data[table]:
+                return f"{table}.{key}"
+    result = data["result"]
+    if not isinstance(result["tuned"], dict):
+        return "result.tuned (not a table)"
+    if not isinstance(result["evaluations"], list):
+        return "result.evaluations (not a list)"
+    runs = [("result.tuned", result["tuned"])]
+    runs += [(f"result.evaluations[{i}]", e) for i, e in enumerate(result["evaluations"])]
+    for where, run in runs:
+        if not isinstance(run, dict):
+            return f"{where} (not a table)"
+        extra = ("case", "condition") if where != "result.tuned" else ()
+        for key in (*_RUN_KEYS, *extra):
+            if key not in run:
+                return f"{where}.{key}"
+    return None
+
+
 def read_record(path: Path) -> dict[str, Any]:
-    """Read one task record, refusing another layout.
+    """Read one task record, refusing another layout or an incomplete record.
 
     Parameters
     ----------
     path : Path
         A file of ``DIR/tasks``.
+
+    Raises
+    ------
+    ValueError
+        When the file is not a readable UTF-8 JSON object, not a record of layout
+        :data:`reports.study.runner.RECORD_SCHEMA`, or lacks a part the study reads (the
+        file and the part are named).
+    FileNotFoundError
+        When the file does not exist.
     """
     data = read_json(path)
     if data.get("schema") != RECORD_SCHEMA:
         raise ValueError(f"{path}: not a study task record of layout {RECORD_SCHEMA}")
+    if (missing := _missing(data)) is not None:
+        raise ValueError(
+            f"{path}: an incomplete study task record (no {missing}); remove it to rerun its task"
+        )
     return data
 
 
