@@ -2,10 +2,6 @@
 bound, before any work; a study stopped by Ctrl-C or a missing cluster exits cleanly."""
 
 import copy
-import os
-import signal
-import subprocess
-import sys
 import time
 import tomllib
 from pathlib import Path
@@ -109,30 +105,6 @@ def test_workers_are_capped_at_the_pending_tasks(tmp_path, monkeypatch, capsys):
     assert lines == [
         f"study: --workers 1000 capped at {spec.n_tasks}: {spec.n_tasks} task(s) to run"
     ]
-
-
-def test_ctrl_c_stops_a_study_in_one_line_keeping_its_records(tmp_path):
-    out = tmp_path / "study"
-    command = [sys.executable, "-m", "reports.cli", "study", "--spec", "quick", "--out",
-               str(out), "--workers", "2", "--no-progress"]  # fmt: skip
-    process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})  # fmt: skip
-    try:
-        deadline = time.monotonic() + 60
-        while not list((out / "tasks").glob("*.json")) and process.poll() is None:
-            assert time.monotonic() < deadline, "no task record within 60 s"
-            time.sleep(0.05)
-        assert process.poll() is None, "the study ended before it could be interrupted"
-        process.send_signal(signal.SIGINT)
-        _, err = process.communicate(timeout=15)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.communicate()
-    assert process.returncode == 130
-    assert "Traceback" not in err and "KeyboardInterrupt" not in err
-    assert err.strip().splitlines()[-1].startswith("it2rrr study: interrupted;")
-    assert list((out / "tasks").glob("*.json")), "the finished tasks were not kept"
 
 
 def test_an_unreachable_scheduler_is_said_in_seconds(tmp_path, capsys):

@@ -20,7 +20,7 @@ the study names (``optimizers`` for DE and CMA-ES); a missing one is said before
 Exit status: 0 when every task has its record, 1 when some tasks failed (the others are
 kept; a rerun retries the failed ones), 2 for a bad study file or output folder, a missing
 extra, a budget above the cap without ``--force``, or a Dask scheduler that cannot be
-reached or has no worker, 130 on Ctrl-C (the finished tasks are kept).
+reached or has no worker.
 """
 
 from __future__ import annotations
@@ -90,15 +90,6 @@ def print_estimates(spec, out: Path, tasks, slots: list[int]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study, write its table, statistics, figures and summary; return the status."""
-    try:
-        return _run(args)
-    except KeyboardInterrupt:
-        print("it2rrr study: interrupted; the finished tasks' records are kept (a rerun "
-              "runs the rest)", file=sys.stderr)  # fmt: skip
-        return 130
-
-
-def _run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec, force=args.force)
     require_extras(spec, args.scheduler)
     out = args.out if args.out is not None else DEFAULT_OUT / spec.name

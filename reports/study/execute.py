@@ -13,7 +13,6 @@ while it runs, a progress line on stderr.
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -206,20 +205,8 @@ class _Progress:
               f"rollouts/s, about {left} left", end=end, file=sys.stderr, flush=True)  # fmt: skip
 
 
-def _ignore_sigint() -> None:
-    """In a worker process: leave Ctrl-C to the parent, which stops the pool (no tracebacks)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _local_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
-                               initializer=_ignore_sigint)  # fmt: skip
-
-
-def _terminate(executor: Executor) -> None:
-    """Stop the worker processes of a local pool at once (their tasks are lost, not kept)."""
-    for process in list((getattr(executor, "_processes", None) or {}).values()):
-        process.terminate()
+    return ProcessPoolExecutor(workers, mp_context=get_context("spawn"))
 
 
 def _connect(scheduler: str):
@@ -299,8 +286,6 @@ def run_study(
     ClusterError
         When ``scheduler`` cannot be reached within :data:`CONNECT_TIMEOUT_S` or has no
         worker after :data:`WORKER_WAIT_S`.
-    KeyboardInterrupt
-        On Ctrl-C: the local worker processes are stopped, the records written so far kept.
     """
     from reports.study.runner import make_tasks
 
@@ -379,11 +364,6 @@ def run_study(
                     futures[executor.submit(run_task, task, threads)] = task
                     run.resubmitted += 1
         return run
-    except KeyboardInterrupt:
-        run.interrupted = True
-        if owned and client is None:
-            _terminate(executor)
-        raise
     finally:
         for future in futures:
             future.cancel()
