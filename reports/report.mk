@@ -7,7 +7,7 @@
 #
 # Dependency graph (every node a real file, written atomically by its stage, the file
 # written last being the target so that an interrupted stage is simply rerun; the sources
-# each stage imports are listed in its *_DEPS below):
+# each stage imports are listed in STAGE_DEPS_<stage>, see below):
 #
 #   sources -> DIR/tune_C.json (+ _history.npz)           for every registered controller C
 #           -> DIR/tune_C_ripple.json   (beyond the paper)
@@ -58,16 +58,6 @@ $(REPORT_VARS): $(REPORT_ALL_SRC) $(STAMP)
 	@mkdir -p $(@D)
 	$(IT2RRR) list make > $@.tmp && mv -f $@.tmp $@
 
-TUNE_DEPS = $(STAGE_DEPS_tune)
-SIM_DEPS = $(STAGE_DEPS_simulate)
-FIGURES_DEPS = $(STAGE_DEPS_figures)
-TABLES_DEPS = $(STAGE_DEPS_tables)
-BEYOND_DEPS = $(STAGE_DEPS_beyond)
-RENDER_DEPS = $(STAGE_DEPS_render)
-EXPORT_DEPS = $(STAGE_DEPS_export)
-REALISTIC_DEPS = $(STAGE_DEPS_realistic)
-STUDY_DEPS = $(STAGE_DEPS_study) reports/study/specs/quick.toml
-CROSSCHECK_DEPS = $(STAGE_DEPS_crosscheck)
 
 REPORT_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c).json)
 REPORT_RIPPLE_TUNES := $(foreach c,$(REPORT_CONTROLLERS),$(BUILD)/tune_$(c)_ripple.json)
@@ -87,22 +77,22 @@ REPORT_EXPORT := $(BUILD)/export/manifest.json
 report: $(REPORT_HTML)
 
 # tune writes tune_C_history.npz first and tune_C.json last.
-$(BUILD)/tune_%.json: $(TUNE_DEPS) | $(STAMP)
+$(BUILD)/tune_%.json: $(STAGE_DEPS_tune) | $(STAMP)
 	$(IT2RRR) tune --controller $* --paper-budget --out $@ $(TUNE_FLAGS)
 
 # Beyond the paper: the same tuning on the ripple-limited cost (make picks this rule for
 # tune_C_ripple.json: its stem is the shorter), then the study that compares everything.
-$(BUILD)/tune_%_ripple.json: $(TUNE_DEPS) | $(STAMP)
+$(BUILD)/tune_%_ripple.json: $(STAGE_DEPS_tune) | $(STAMP)
 	$(IT2RRR) tune --controller $* --paper-budget --cost rmse_cartesian_ripple_limited \
 		--out $@ $(TUNE_FLAGS)
 
-$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) $(BEYOND_DEPS) | $(STAMP)
+$(REPORT_BEYOND): $(REPORT_TUNES) $(REPORT_RIPPLE_TUNES) $(STAGE_DEPS_beyond) | $(STAMP)
 	$(IT2RRR) beyond --build $(BUILD)
 
 # simulate writes sim_C_caseK.npz first and the .json beside it last. An infeasible run is
 # an outcome the report shows (with its reason), so it does not stop the pipeline.
 define REPORT_SIM_RULE
-$(BUILD)/sim_$(1)_case%.json: $(BUILD)/tune_$(1).json $(SIM_DEPS) | $(STAMP)
+$(BUILD)/sim_$(1)_case%.json: $(BUILD)/tune_$(1).json $(STAGE_DEPS_simulate) | $(STAMP)
 	$(IT2RRR) simulate --controller $(1) --case $$* --gains-from $$< \
 		--out $$(@:.json=.npz) --allow-infeasible
 endef
@@ -113,7 +103,7 @@ $(foreach c,$(REPORT_CONTROLLERS),$(eval $(call REPORT_SIM_RULE,$(c))))
 REPORT_PAPER_GAINS_PY := import sys; from reports.paper.data import paper_gains_csv as g; \
 	print(g(sys.argv[1]))
 define REPORT_PAPER_SIM_RULE
-$(BUILD)/papergains_$(1)_case%.json: $(SIM_DEPS) | $(STAMP)
+$(BUILD)/papergains_$(1)_case%.json: $(STAGE_DEPS_simulate) | $(STAMP)
 	gains=$$$$($(PY) -c '$(REPORT_PAPER_GAINS_PY)' $(1)) && \
 	$(IT2RRR) simulate --controller $(1) --case $$* --gains $$$$gains --gains-label paper \
 		--out $$(@:.json=.npz) --allow-infeasible
@@ -132,14 +122,14 @@ endif
 REPORT_CONDITION_TUNES := $(foreach c,$(REPORT_CONTROLLERS),\
 	$(foreach k,$(REPORT_CONDITIONS),$(BUILD)/conditions/tune_$(c)_$(k).json))
 define REPORT_CONDITION_RULE
-$(BUILD)/conditions/tune_$(1)_$(2).json: $(TUNE_DEPS) | $(STAMP)
+$(BUILD)/conditions/tune_$(1)_$(2).json: $(STAGE_DEPS_tune) | $(STAMP)
 	$(IT2RRR) tune --controller $(1) --condition $(2) --paper-budget --out $$@ $(TUNE_FLAGS) \
 		--no-progress
 endef
 $(foreach c,$(REPORT_CONTROLLERS),$(foreach k,$(REPORT_CONDITIONS),\
 	$(eval $(call REPORT_CONDITION_RULE,$(c),$(k)))))
 REPORT_REALISTIC := $(BUILD)/realistic.json
-$(REPORT_REALISTIC): $(REPORT_TUNES) $(REPORT_CONDITION_TUNES) $(REALISTIC_DEPS) | $(STAMP)
+$(REPORT_REALISTIC): $(REPORT_TUNES) $(REPORT_CONDITION_TUNES) $(STAGE_DEPS_realistic) | $(STAMP)
 	$(IT2RRR) realistic --build $(BUILD) --conditions $(REPORT_CONDITIONS)
 
 # The study behind the claims: the full one (make study: reports/build/study/default) when its
@@ -150,25 +140,25 @@ ifeq ($(QUICK)$(wildcard $(STUDY_FULL_DIR)/summary.json),0$(STUDY_FULL_DIR)/summ
 REPORT_STUDY_DIR := $(STUDY_FULL_DIR)
 else
 REPORT_STUDY_DIR := $(BUILD)/study/quick
-$(REPORT_STUDY_DIR)/summary.json: $(STUDY_DEPS) | $(STAMP)
+$(REPORT_STUDY_DIR)/summary.json: $(STAGE_DEPS_study) reports/study/specs/quick.toml | $(STAMP)
 	$(IT2RRR) study --spec reports/study/specs/quick.toml --out $(REPORT_STUDY_DIR) --no-progress
 endif
 REPORT_STUDY := $(REPORT_STUDY_DIR)/summary.json
 
 # The model against Pinocchio (ran: false when pin is not installed).
 REPORT_CROSSCHECK := $(BUILD)/crosscheck.json
-$(REPORT_CROSSCHECK): $(CROSSCHECK_DEPS) | $(STAMP)
+$(REPORT_CROSSCHECK): $(STAGE_DEPS_crosscheck) | $(STAMP)
 	$(IT2RRR) crosscheck --out $@
 
-$(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(FIGURES_DEPS) | $(STAMP)
+$(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(STAGE_DEPS_figures) | $(STAMP)
 	$(IT2RRR) figures --build $(BUILD)
 
 $(REPORT_RESULTS): $(REPORT_SIMS) $(REPORT_PAPER_SIMS) $(REPORT_TUNES) $(REPORT_MANIFEST) \
-		$(TABLES_DEPS) | $(STAMP)
+		$(STAGE_DEPS_tables) | $(STAMP)
 	$(IT2RRR) tables --build $(BUILD)
 
 $(REPORT_HTML): $(REPORT_RESULTS) $(REPORT_MANIFEST) $(REPORT_BEYOND) $(REPORT_REALISTIC) \
-		$(REPORT_CROSSCHECK) $(REPORT_EXPORT) $(REPORT_STUDY) $(RENDER_DEPS) | $(STAMP)
+		$(REPORT_CROSSCHECK) $(REPORT_EXPORT) $(REPORT_STUDY) $(STAGE_DEPS_render) | $(STAMP)
 	$(IT2RRR) render --build $(BUILD) --study $(REPORT_STUDY_DIR)
 
 # A look at the page as a reader sees it. Installs Debian's chromium when missing (this
@@ -194,5 +184,5 @@ $(BUILD)/screenshot.png: $(REPORT_HTML)
 # make export: the tuned controllers and the robot dynamics as standalone C (see README).
 export: $(REPORT_EXPORT)
 
-$(REPORT_EXPORT): $(REPORT_TUNES) $(EXPORT_DEPS) | $(STAMP)
+$(REPORT_EXPORT): $(REPORT_TUNES) $(STAGE_DEPS_export) | $(STAMP)
 	$(IT2RRR) export --build $(BUILD)

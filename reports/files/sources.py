@@ -23,7 +23,10 @@ from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
 
-__all__ = ["PACKAGES", "ROOT", "imported_modules", "module_file", "module_sources"]
+__all__ = [
+    "PACKAGES", "ROOT", "imported_modules", "imported_names", "module_file", "module_sources",
+    "project_modules",
+]  # fmt: skip
 
 #: The checkout (the folder holding ``reports/``).
 ROOT: Path = Path(__file__).resolve().parents[2]
@@ -54,13 +57,22 @@ def _module_name(path: Path, root: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-@cache
-def _imports(path: Path, root: Path) -> tuple[str, ...]:
-    """The project modules ``path`` names in its import statements, resolved."""
-    here = _module_name(path, root)
-    package = here if path.name == "__init__.py" else here.rpartition(".")[0]
+def imported_names(source: str, package: str = "", filename: str = "<source>") -> list[str]:
+    """Return every dotted name the import statements of ``source`` name, relative ones resolved.
+
+    ``from pkg import name`` gives ``pkg`` and ``pkg.name`` (``name`` may be a submodule).
+
+    Parameters
+    ----------
+    source : str
+        Python source text (a module, or a notebook's code cell).
+    package : str
+        The package the source sits in, against which relative imports resolve.
+    filename : str
+        Named in a SyntaxError.
+    """
     names: list[str] = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+    for node in ast.walk(ast.parse(source, filename)):
         if isinstance(node, ast.Import):
             names += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -70,21 +82,41 @@ def _imports(path: Path, root: Path) -> tuple[str, ...]:
             else:
                 base = node.module or ""
             names.append(base)
-            # ``from pkg import name``: name may be a submodule
             names += [f"{base}.{alias.name}" for alias in node.names if alias.name != "*"]
-    if path.name == "__init__.py" and "pkgutil" in names:  # discovers its modules: runs all
-        names += [f"{here}.{p.stem}" for p in sorted(path.parent.glob("*.py")) if p != path]
-    found = []
+    return names
+
+
+def project_modules(names: Iterable[str], root: Path = ROOT) -> tuple[str, ...]:
+    """Return the project modules among dotted ``names``, each after the packages on its way.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Dotted names, as :func:`imported_names` gives them.
+    root : Path
+        The checkout.
+    """
+    found: list[str] = []
     for name in names:
-        if name.split(".")[0] not in PACKAGES:
-            continue
         parts = name.split(".")
-        # the packages on the way are run first
-        for i in range(1, len(parts) + 1):
+        if parts[0] not in PACKAGES:
+            continue
+        for i in range(1, len(parts) + 1):  # the packages on the way are run first
             prefix = ".".join(parts[:i])
             if module_file(prefix, root) is not None and prefix not in found:
                 found.append(prefix)
     return tuple(found)
+
+
+@cache
+def _imports(path: Path, root: Path) -> tuple[str, ...]:
+    """The project modules ``path`` names in its import statements, resolved."""
+    here = _module_name(path, root)
+    package = here if path.name == "__init__.py" else here.rpartition(".")[0]
+    names = imported_names(path.read_text(encoding="utf-8"), package, str(path))
+    if path.name == "__init__.py" and "pkgutil" in names:  # discovers its modules: runs all
+        names += [f"{here}.{p.stem}" for p in sorted(path.parent.glob("*.py")) if p != path]
+    return project_modules(names, root)
 
 
 def imported_modules(name: str, root: Path = ROOT) -> tuple[str, ...]:

@@ -11,12 +11,11 @@ scenario file and the paper's data), so that no list is kept twice.
 from __future__ import annotations
 
 import argparse
-import ast
 import json
 from pathlib import Path
 from typing import Any
 
-from reports.files.sources import ROOT, module_sources
+from reports.files.sources import ROOT, imported_names, module_sources, project_modules
 
 KINDS = ("controllers", "optimizers", "conditions", "costs", "make")
 #: Data every stage may read, a prerequisite of every stage's rule.
@@ -76,23 +75,8 @@ def controller_names(args: argparse.Namespace) -> list[str]:
 def _notebook_modules(path: Path = NOTEBOOK) -> list[str]:
     """The project modules the report notebook's code cells import."""
     cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
-    names = []
-    for cell in cells:
-        if cell.get("cell_type") != "code":
-            continue
-        source = "".join(cell["source"])
-        for node in ast.walk(ast.parse(source)):
-            if isinstance(node, ast.ImportFrom) and node.module:
-                names += [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-            elif isinstance(node, ast.Import):
-                names += [a.name for a in node.names]
-    return [n for n in names if n.startswith("reports.") and _is_module(n)]
-
-
-def _is_module(name: str) -> bool:
-    from reports.files.sources import module_file
-
-    return module_file(name) is not None
+    code = ("".join(c["source"]) for c in cells if c.get("cell_type") == "code")
+    return list(project_modules(n for source in code for n in imported_names(source)))
 
 
 def stage_prerequisites(stage: str) -> list[str]:

@@ -275,10 +275,8 @@ def load_spec(path: str | Path, *, force: bool = False) -> StudySpec:
     path = Path(path)
     if not path.suffix and not path.exists():
         path = STUDIES_DIR / f"{path}.toml"
-    if not path.exists():
-        raise FileNotFoundError(f"study file {path} does not exist")
     where = str(path)
-    text = read_text(path, "study file")  # not a file, unreadable, not UTF-8: named
+    text = read_text(path, "study file")  # missing, not a file, unreadable, not UTF-8: named
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -297,10 +295,7 @@ def load_spec(path: str | Path, *, force: bool = False) -> StudySpec:
             raise ValueError(f"{where}: scenarios: no file {scenarios_path}")
     else:
         raise ValueError(f"{where}: scenarios must be a path string, got {scenarios_file!r}")
-    try:
-        made = made_with(scenarios_path)
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{scenarios_path}: not valid TOML: {error}") from None
+    made = made_with(scenarios_path)  # a bad scenario file is a ValueError naming it
     scenarios, tuning = made.scenarios()
     cases = list(scenarios)
     controllers = _names(data, "controllers", where, CONTROLLERS, "controller")
