@@ -1,6 +1,5 @@
 """The controller registry is the one list of controllers: Make, the CLI, tables and figures."""
 
-import functools
 import json
 import re
 import subprocess
@@ -23,24 +22,23 @@ from reports.files.sources import module_sources
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@functools.cache
-def _database(target: str) -> str:
-    """make's database (``make -pq``) for ``target`` of a QUICK=1 build."""
-    return subprocess.run(
+def _prerequisites(target: str) -> set[Path]:
+    database = subprocess.run(
         ["make", "-pqR", "-o", ".venv/.installed", "QUICK=1", target],
         cwd=ROOT, capture_output=True, text=True,
     ).stdout  # fmt: skip
-
-
-def _prerequisites(target: str) -> set[Path]:
-    for line in _database(target).splitlines():
+    for line in database.splitlines():
         if line.startswith(f"{target}:"):
             return {(ROOT / p).resolve() for p in line.split(":", 1)[1].split() if p != "|"}
     raise AssertionError(f"no rule for {target}")
 
 
 def _make_variable(name: str) -> list[str]:
-    found = re.search(rf"^{name} :?= (.*)$", _database("reports/build/quick/index.html"), re.M)
+    database = subprocess.run(
+        ["make", "-pqR", "-o", ".venv/.installed", "QUICK=1", "reports/build/quick/index.html"],
+        cwd=ROOT, capture_output=True, text=True,
+    ).stdout  # fmt: skip
+    found = re.search(rf"^{name} :?= (.*)$", database, re.M)
     assert found, f"make defines no {name}"
     return found.group(1).split()
 
