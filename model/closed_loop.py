@@ -3,7 +3,7 @@
 :func:`build_step` builds one control period on SX (the joint angles from the inverse
 kinematics, what the sensors make of them, the control law with a zero-order hold, what
 the drive applies, RK4 of the reduced dynamics, the disturbance, failure detection);
-``_rollout_function`` repeats it with ``mapaccum`` over the steps. The control-law
+``model.rollout`` repeats it with ``mapaccum`` over the steps. The control-law
 contract is in :mod:`model.simulation`, which evaluates these Functions compiled. The
 sensors and the drive (:mod:`model.conditions`) are built into the graph only when they
 are switched on, so the ideal settings give the ideal loop's graph.
@@ -340,27 +340,3 @@ def _desired_joints(
     j_a = np.asarray(j_a).reshape(3, p_d.shape[0], 2)  # horzcat of (3, 2) blocks
     dtheta = np.einsum("ikj,kj->ki", j_a, v_d)
     return np.asarray(theta).T, dtheta
-
-
-def _rollout_function(step: ca.Function, n_steps: int, n_gains: int) -> ca.Function:
-    # The constant inputs are passed once and repeated inside the graph (see the notes).
-    accumulate = step.mapaccum("closed_loop_steps", n_steps)
-    n_x = step.size1_in(0) - 1  # the state without its alive flag
-    x0 = ca.MX.sym("x0", n_x)
-    theta_d = ca.MX.sym("theta_d", 3, n_steps)
-    dtheta_d = ca.MX.sym("dtheta_d", 3, n_steps)
-    desired = ca.MX.sym("desired", 6, n_steps)
-    d = ca.MX.sym("d", 3, n_steps)
-    noise = ca.MX.sym("noise", 3, n_steps)
-    gains = ca.MX.sym("gains", n_gains)
-    start = ca.vertcat(x0[0:4], 1, x0[4:])
-    _, p, theta, tau, alive, saturated, _ = accumulate(
-        start, theta_d, dtheta_d, desired, d, noise, ca.repmat(gains, 1, n_steps)
-    )
-    return ca.Function(
-        f"closed_loop_rollout_{n_steps}",
-        [x0, theta_d, dtheta_d, desired, d, noise, gains],
-        [p, theta, tau, alive, saturated],
-        ["x0", "theta_d", "dtheta_d", "desired", "d", "noise", "gains"],
-        ["p", "theta_a", "tau", "alive", "saturated"],
-    )

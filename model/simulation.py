@@ -38,12 +38,12 @@ from model.closed_loop import (
     _check_law,
     _desired_joints,
     _flat,
-    _rollout_function,
     build_step,
     computed_torque_law,
     initial_state,
 )
 from model.codegen import compile_function
+from model.rollout import rollout_function
 from model.simulation_result import SimulationResult, _batch_results
 from model.trajectory import WaypointTrajectory
 
@@ -233,7 +233,7 @@ class ClosedLoopSimulator:
             rng = np.random.default_rng(sensors.noise_seed)
             self.noise = sensors.noise_std * rng.standard_normal((self.n_steps, 3))
         self.step = build_step(robot, control_law, self.settings)
-        rollout = _rollout_function(self.step, self.n_steps, self.n_gains)
+        rollout = rollout_function(self.step, self.n_steps, self.n_gains)
         self.function = compile_function(rollout, build_dir=build_dir) if compiled else rollout
         self._x0 = initial_state(robot, self.settings, np.asarray(trajectory.start), self.noise[0])
         self.compiled = self.function is not rollout
