@@ -36,12 +36,10 @@ from model.closed_loop import (
     CONTEXT_SIZE,
     LoopSettings,
     _check_law,
-    _desired_joints,
-    _flat,
     build_step,
     computed_torque_law,
-    initial_state,
 )
+from model.closed_loop_inputs import _flat, desired_joints, initial_state
 from model.codegen import compile_function
 from model.rollout import rollout_function
 from model.simulation_result import SimulationResult, _batch_results
@@ -214,9 +212,7 @@ class ClosedLoopSimulator:
         self.p_desired = p_d
         self.desired = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
         self.model_robot = robot if model_robot is None else model_robot
-        self.theta_desired, self.dtheta_desired = _desired_joints(
-            self.model_robot, self.t, p_d, v_d
-        )
+        self.theta_desired, self.dtheta_desired = desired_joints(self.model_robot, self.t, p_d, v_d)
         if disturbance is None:
             self.disturbance = np.zeros((self.n_steps, 3))
         else:

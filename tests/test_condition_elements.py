@@ -8,7 +8,7 @@ import pytest
 from _condition_cases import GAINS, ROBOT, SHORT, _open_loop_law, _pd_law, _same, _simulate
 
 from model import Robot3RRR
-from model.closed_loop import initial_state
+from model.closed_loop_inputs import initial_state
 from model.conditions import Drive, Friction, Mismatch, PlantCondition, Sensors
 from model.reference_numpy import forward_dynamics as reference_forward_dynamics
 from model.simulation import ClosedLoopSimulator, LoopSettings, build_step
