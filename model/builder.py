@@ -1,12 +1,12 @@
 """The symbolic model of a described robot: :class:`RobotModel` from a :class:`RobotDescription`.
 
 ``RobotModel(load_robot("five_bar"))`` builds, from a description (:mod:`model.description`),
-the CasADi SX Functions that :class:`model.robot.Robot3RRR` has for the paper's robot, with
-the same names, inputs and outputs, generalised to ``k`` legs and any set of actuated joints
-(base joints, elbows), for a point end effector with RRR legs; a platform end effector (RRR or
-RPR legs) is :class:`model.builder_platform.PlatformRobotModel`, and :func:`build_robot`
-returns the right one for any description. On the paper's 3-RRR (``load_robot("paper_3rrr")``) every
-Function evaluates to the bits of ``Robot3RRR()``'s (tests/test_builder.py).
+the CasADi SX Functions of a planar parallel robot with ``k`` legs and any set of actuated
+joints (base joints, elbows), for a point end effector with RRR legs; a platform end effector
+(RRR or RPR legs) is :class:`model.builder_platform.PlatformRobotModel`, and
+:func:`build_robot` returns the right one for any description. The paper's 3-RRR,
+:class:`model.robot.Robot3RRR`, is this class on the paper's description with the numbers of
+its :class:`~model.parameters.RobotParameters`.
 
 Symbolic Functions never raise on bad values: NaN in gives NaN out, out of reach gives NaN.
 Functions are built lazily on first access and cached on the instance.
@@ -27,12 +27,12 @@ from model.builder_kinematics import (
     forward_kinematics_legs_expr,
     inverse_kinematics_legs_expr,
     loop_closure_legs_expr,
+    to_actuated_expr,
     validate_leg_branch,
 )
 from model.builder_platform import PlatformRobotModel
 from model.description import RobotDescription
-from model.kinematics import singularity_margin_expr
-from model.robot import _sx_function
+from model.kinematics import _sx_function, singularity_margin_expr
 
 __all__ = ["RobotModel", "build_robot"]
 
@@ -107,6 +107,7 @@ class RobotModel(RobotModelDynamics):
     ========================  ==================================================================
     forward_kinematics        theta_a (n, rad, the actuated coordinates) -> p (2, m)
     inverse_kinematics        p (2, m) -> theta_a (k, rad), theta_b (k, rad) on ``branch``
+    actuated_coordinates      p (2, m) -> s (n, rad), the actuated joints' coordinates
     jacobians                 p -> J_a (n x 2, ds/dp, rad/m), J_b (k x 2, d theta_b/dp, rad/m)
     joint_velocities          p, v (2, m/s) -> theta_a_dot, theta_b_dot (k, rad/s)
     joint_accelerations       p, v, a (2, m/s^2) -> theta_a_ddot, theta_b_ddot (k, rad/s^2)
@@ -252,6 +253,23 @@ class RobotModel(RobotModelDynamics):
             )
         return cache[branch]
 
+    @property
+    def actuated_kinds(self) -> tuple[str, ...]:
+        """The type of each actuated joint, in the order of ``tau``: ``"R"`` for every one."""
+        return tuple("R" for _ in self.actuated)
+
+    @cached_property
+    def actuated_coordinates(self) -> ca.Function:
+        """``p (2, m) -> s (n, rad)``: the actuated joints' coordinates on the working mode.
+
+        A base joint's absolute angle, an elbow's relative angle ``theta_b - theta_a``
+        (:func:`model.builder_kinematics.to_actuated_expr`); ``theta_a`` itself when every
+        leg is driven at its base (the paper's robot, the five-bar). NaN out of reach.
+        """
+        r = self._reduced
+        s = to_actuated_expr(ca.vertcat(r.theta_a, r.theta_b), self.actuated)
+        return _sx_function("actuated_coordinates", [r.p], [s], ["p"], ["s"])
+
     @cached_property
     def jacobians(self) -> ca.Function:
         """``p -> J_a (n x 2), J_b (k x 2)``, rad/m: ``s_dot = J_a v``, ``theta_b_dot = J_b v``."""
@@ -288,7 +306,9 @@ class RobotModel(RobotModelDynamics):
     def singularity_margin(self) -> ca.Function:
         """``p -> sin_margin, cond_Ja``: min over legs of |sin(theta_b - theta_a)|, cond(J_a).
 
-        As :meth:`model.robot.Robot3RRR.singularity_margin`: NaN where any leg cannot reach.
+        A point that any one leg cannot reach has no margin: ``sin_margin`` is NaN there
+        (not the margin of the other legs), so ``margin > threshold`` is false and the
+        closed-loop rollout of :mod:`model.simulation` stops.
         """
         r = self._reduced
         sin_margin, cond_ja = singularity_margin_expr(r.theta_a, r.theta_b, r.jacobian_active)

@@ -1,18 +1,17 @@
 """Equations of motion of a described robot (point end effector, k RRR legs), from one Lagrangian.
 
-The generic form of :mod:`model.dynamics` and :mod:`model.reduced_symbols` (written there for
-three identical chains driven at their bases): every link with its own mass, centre of mass
-and inertia from the description, any set of actuated R joints, ``k`` legs. The derivation is
-that of :mod:`model.dynamics` (read its docstring): the kinetic energy in open-chain
-coordinates ``q = [theta_a; theta_b]`` (2k), the joint-space mass matrix, bias and
-Christoffel Coriolis matrix by differentiation, the KKT form (a) with the loop closures of
-:func:`model.builder_kinematics.loop_closure_legs_expr`, and the reduced task-space form (b)
-through ``W = dq/dp``. The actuated joint coordinates ``s`` (see
+Every link with its own mass, centre of mass and inertia from the description, any set of
+actuated R joints, ``k`` legs; the paper's 3-RRR (:class:`model.robot.Robot3RRR`) is one of
+them. The derivation is that of :mod:`model.dynamics` (read its docstring): the kinetic
+energy in open-chain coordinates ``q = [theta_a; theta_b]`` (2k), the joint-space mass
+matrix, bias and Christoffel Coriolis matrix by differentiation, the KKT form (a) with the
+loop closures of :func:`model.builder_kinematics.loop_closure_legs_expr`, and the reduced
+task-space form (b) through ``W = dq/dp``. The actuated joint coordinates ``s`` (see
 :mod:`model.builder_kinematics`) receive the torques: the generalised force is
 ``Q = S^T (tau - tau_f(s_dot))`` with ``s = S q``, so ``W^T Q = J_a^T (tau - tau_f)``.
 
-Each expression keeps the operation order of its three-chain counterpart, so that on the
-paper's robot the two graphs evaluate to the same bits.
+The operation order of each expression is that of the dedicated three-chain model the paper's
+robot had before it was built here: reordering one changes the bits of the compiled rollouts.
 """
 
 from __future__ import annotations
@@ -46,7 +45,7 @@ def kinetic_energy_legs_expr(
 ) -> ca.SX:
     """Kinetic energy of every link of k open RRR legs, plus a point mass at the point.
 
-    As :func:`model.dynamics.kinetic_energy_expr`: each link contributes
+    Each link contributes
     ``m |v_com|^2 / 2 + J omega^2 / 2``, the centre-of-mass velocity differentiated along the
     circle coordinates; the point mass rides on the mean of the legs' tips (p on the
     constraint manifold).
@@ -160,7 +159,11 @@ def generalised_force_legs_expr(
 
 
 class LegJointSpace:
-    """Joint-space Lagrangian terms of k open RRR legs (:class:`model.dynamics.JointSpaceDynamics`).
+    """Joint-space Lagrangian terms of k open RRR legs as CasADi SX Functions.
+
+    The ``*_circle`` Functions take the joint angles as their cosines and sines, which lets the
+    reduced model feed them unit vectors computed algebraically from the geometry (no
+    trigonometric calls in the compiled hot path); the others take q.
 
     Parameters
     ----------
@@ -173,8 +176,9 @@ class LegJointSpace:
     ----------
     kinetic_energy_circle, mass_matrix_circle, bias_circle, coriolis_matrix_circle : Function
         ``(cos_q, sin_q[, qdot]) ->`` T (J), M_q (2k x 2k, kg m^2), h (2k, N m), C_q (kg m^2/s).
-    mass_matrix, bias : casadi.Function
-        ``q -> M_q``; ``(q, qdot) -> h``.
+    kinetic_energy, mass_matrix, bias, coriolis_matrix : casadi.Function
+        The same of the angles: ``(q, qdot) -> T``; ``q -> M_q``; ``(q, qdot) -> h``;
+        ``(q, qdot) -> C_q`` with ``C_q qdot = h``.
     constraint, constraint_jacobian, constraint_drift : casadi.Function
         ``q -> Phi`` (2 (k - 1), m); ``q -> Phi_q`` (m/rad); ``(q, qdot) -> d/dt(Phi_q) qdot``.
     """
@@ -216,12 +220,20 @@ class LegJointSpace:
         qd = ca.SX.sym("qdot", size)
         cq = ca.cos(q)
         sq = ca.sin(q)
+        self.kinetic_energy = ca.Function(
+            "joint_kinetic_energy", [q, qd], [self.kinetic_energy_circle(cq, sq, qd)],
+            ["q", "qdot"], ["T"],
+        )  # fmt: skip
         self.mass_matrix = ca.Function(
             "joint_mass_matrix", [q], [self.mass_matrix_circle(cq, sq)], ["q"], ["M_q"]
         )
         self.bias = ca.Function(
             "joint_bias", [q, qd], [self.bias_circle(cq, sq, qd)], ["q", "qdot"], ["h"]
         )
+        self.coriolis_matrix = ca.Function(
+            "joint_coriolis_matrix", [q, qd], [self.coriolis_matrix_circle(cq, sq, qd)],
+            ["q", "qdot"], ["C_q"],
+        )  # fmt: skip
         phi = loop_closure_legs_expr(q, legs)
         phi_q = ca.jacobian(phi, q)
         drift = ca.jtimes(phi_q @ qd, q, qd)
@@ -244,8 +256,10 @@ def constrained_dynamics_legs_expr(
 ) -> tuple[ca.SX, ca.SX]:
     """Form (a): ``qddot`` and the multipliers from the KKT system.
 
-    The sign of lambda is that of :func:`model.dynamics.constrained_dynamics_expr`:
-    ``M_q qddot + h = Q + Phi_q^T lambda``.
+    The sign of lambda: ``M_q qddot + h = Q + Phi_q^T lambda``, so that with
+    ``Phi = [C_1 - C_2; ...; C_1 - C_k]`` the tip of leg 1 receives the force
+    ``lambda[0:2] + ... + lambda[2k-4:2k-2]`` from the end-effector joint and leg ``i > 1``
+    receives ``-lambda[2i-4:2i-2]`` (world frame, N).
 
     Parameters
     ----------
@@ -281,7 +295,7 @@ def constrained_dynamics_legs_expr(
 
 
 class LegReducedSymbols:
-    """Reduced-model expressions in (p, v, a, tau) (:class:`model.reduced_symbols._ReducedSymbols`).
+    """Reduced-model expressions in (p, v, a, tau), shared by the Functions of one robot.
 
     Parameters
     ----------

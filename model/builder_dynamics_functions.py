@@ -4,9 +4,10 @@
 point end effector and RRR legs (the mass and Coriolis matrices, the kinetic energy, the
 forward and inverse dynamics, the state derivative) and its constrained joint-space form,
 each a CasADi SX Function built lazily on first access and cached on the instance, with the
-names, inputs and outputs of :class:`model.robot.Robot3RRR`'s. It reads the legs' symbols
-(``_reduced``, ``joint_space``), the actuated joints and the description from the
-:class:`~model.builder.RobotModel` it is mixed into, which builds them and the kinematics.
+names, inputs and outputs of the paper robot's (:class:`model.robot.Robot3RRR`). It reads
+the legs' symbols (``_reduced``, ``joint_space``), the actuated joints and the description
+from the :class:`~model.builder.RobotModel` it is mixed into, which builds them and the
+kinematics.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from model.builder_dynamics import (
 )
 from model.description import RobotDescription
 from model.dynamics import solve_2x2
-from model.robot import _sx_function
+from model.kinematics import _sx_function
 
 __all__ = ["RobotModelDynamics"]
 
@@ -91,10 +92,14 @@ class RobotModelDynamics:
     def inverse_dynamics(self) -> ca.Function:
         """``(p, v, a, preload (n - 2, N m)) -> tau (n, N m)``.
 
-        Redundant (n = 3, one preload): the minimum-norm torques of
-        :meth:`model.robot.Robot3RRR.inverse_dynamics` plus ``preload`` along the unit
-        ``n = (j_x x j_y) / |j_x x j_y|`` of the null space of ``J_a^T``. Not redundant (n = 2,
-        no preload, the input empty; a scalar 0 is accepted): the one solution
+        Redundant (n = 3, one preload): the minimum-norm solution
+        ``J_a (J_a^T J_a)^{-1} (M a + C v + J_a^T tau_f)`` of ``J_a^T tau = M a + C v +
+        J_a^T tau_f`` (a viscous friction torque already lies in the range of J_a and is added
+        directly; a Coulomb one is projected onto it) plus ``preload`` along the unit
+        ``n = (j_x x j_y) / |j_x x j_y|`` of the null space of ``J_a^T`` (j_x, j_y the
+        columns of J_a, cross product in R^3), continuous over every singularity-free
+        region; preload changes no acceleration, it only loads the closed loops. Not
+        redundant (n = 2, no preload, the input empty; a scalar 0 is accepted): the one solution
         ``J_a^-T (M a + C v) + tau_f``, friction included exactly.
 
         Raises

@@ -1,8 +1,9 @@
 """Symbolic kinematics of a described robot: a point end effector and k RRR legs.
 
-The generic form of :mod:`model.kinematics` (written there for three identical chains), for
-any number of legs, each with its own links and actuated joints, read from a
-:class:`~model.description.RobotDescription`. Conventions are those of :mod:`model.kinematics`:
+The kinematics of :mod:`model.kinematics` (its docstring writes them for the paper's three
+identical chains) for any number of legs, each with its own links and actuated joints, read
+from a :class:`~model.description.RobotDescription`. Conventions are those of
+:mod:`model.kinematics`:
 
 * leg i: ``B_i = A_i + L1_i e(theta_a_i)``, ``C_i = B_i + L2_i e(theta_b_i)``, absolute angles
   from the world x axis, counter-clockwise; the closed robot has ``C_1 = ... = C_k = p``;
@@ -12,8 +13,8 @@ any number of legs, each with its own links and actuated joints, read from a
   ``theta_b_i - theta_a_i`` for an elbow (its motor rides on the proximal link). For the
   paper's 3-RRR and the five-bar, driven at their base joints, ``s = theta_a``.
 
-Each expression keeps the operation order of its three-chain counterpart, so that on the
-paper's robot the two graphs evaluate to the same bits.
+The operation order of each expression is that of the dedicated three-chain model the paper's
+robot had before it was built here: reordering one changes the bits of the compiled rollouts.
 """
 
 from __future__ import annotations
@@ -144,7 +145,7 @@ def inverse_kinematics_legs_expr(
 ) -> tuple[ca.SX, ca.SX]:
     """Joint angles of every leg reaching ``p`` on one elbow branch (per-leg link lengths).
 
-    The law of cosines of :func:`model.kinematics.inverse_kinematics_expr`, each leg with its
+    The law of cosines of the paper's eqs. 16-18 (:mod:`model.kinematics`), each leg with its
     own lengths; NaN out of a leg's reach.
 
     Parameters
@@ -191,7 +192,11 @@ def joint_directions_legs_expr(
 ) -> tuple[ca.SX, ca.SX]:
     """Cosines and sines of the IK angles without trigonometric calls, per-leg lengths.
 
-    The generic form of :func:`model.kinematics.joint_directions_expr` (see there).
+    The geometry of :func:`inverse_kinematics_legs_expr`: ``e(theta_a) = R(sigma alpha_A) u``
+    and ``e(theta_b) = R(-sigma alpha_C) u`` with ``u = (p - A) / d`` and R a rotation, where
+    ``cos alpha`` comes from the law of cosines and ``sin alpha = sqrt(1 - cos^2 alpha) >= 0``.
+    Compiled dynamics use these instead of ``cos(atan2(.) + acos(.))``, which saves six
+    transcendental calls per leg and evaluation (18 on the paper's robot).
 
     Parameters
     ----------
@@ -319,9 +324,9 @@ def forward_kinematics_legs_expr(
     subtracted pairwise from the first are linear in ``p``:
     ``2 (c_i - c_1) . p = (|c_i|^2 - r_i^2) - (|c_1|^2 - r_1^2)``.
 
-    * three circles: the solution of two of them, written as the circumcentre of
-      :func:`model.kinematics.forward_kinematics_expr` (exactly it for three legs of equal
-      distal length driven at their bases); for inconsistent angles it does not close the loops;
+    * three circles: the solution of two of them, written as the circumcentre of the paper's
+      eqs. 13-15 (:mod:`model.kinematics`; exactly them for three legs of equal distal length
+      driven at their bases); for inconsistent angles it does not close the loops;
     * more than three: the least-squares solution of the k - 1 linear equations (normal
       equations), exact for consistent angles;
     * two (the five-bar): the two intersections ``m +- h n`` of the circles (n the left normal
@@ -377,7 +382,7 @@ def forward_kinematics_legs_expr(
 
 
 def _circumcentre(points: list[ca.SX]) -> ca.SX:
-    """Circumcentre of three points, the operations of ``forward_kinematics_expr``."""
+    """Circumcentre of three points (the paper's eqs. 14-15); inf or NaN if collinear."""
     (x1, y1), (x2, y2), (x3, y3) = ((b[0], b[1]) for b in points)
     norm1 = x1 * x1 + y1 * y1
     norm2 = x2 * x2 + y2 * y2

@@ -35,7 +35,7 @@ from model.builder_platform_kinematics import (
     serial_margin_expr,
 )
 from model.description import RobotDescription
-from model.robot import _sx_function
+from model.kinematics import _sx_function
 
 __all__ = ["PlatformRobotModel"]
 
@@ -83,6 +83,7 @@ class PlatformRobotModel:
     forward_kinematics        s (n, rad or m) -> x (3), Newton from the workspace's centre
     forward_kinematics_from   s, start (3) -> x (3), Newton from ``start`` (a warm start)
     inverse_kinematics        x (3) -> q (2k, [u; w]), joints (3k, every joint's coordinate)
+    actuated_coordinates      x (3) -> s (n, rad or m), the actuated joints' coordinates
     jacobians                 x -> J_a (n x 3, ds/dx), J_p (3k - n x 3, passive joints' d/dx)
     joint_velocities          x, v (3) -> qdot (2k), joint_rates (3k)
     joint_accelerations       x, v, a (3) -> qddot (2k), joint_accelerations (3k)
@@ -258,6 +259,23 @@ class PlatformRobotModel:
         s = ca.SX.sym("s", len(self.actuated))
         x = self.forward_kinematics_from(s, ca.DM(self._centre))
         return ca.Function("forward_kinematics", [s], [x], ["s"], ["x"])
+
+    @property
+    def actuated_kinds(self) -> tuple[str, ...]:
+        """The type of each actuated joint, in the order of ``tau``: ``"R"`` or ``"P"``."""
+        return tuple(kind for _, _, kind in self.actuated)
+
+    @cached_property
+    def actuated_coordinates(self) -> ca.Function:
+        """``x (3) -> s (n)``: the actuated joints' coordinates on the working mode.
+
+        An R joint's angle (rad; a base joint's absolute angle, the others relative), a P
+        joint's extension (m), as the rows of :attr:`actuated` select them from every
+        joint's coordinate. NaN out of reach.
+        """
+        r = self._reduced
+        s = ca.DM(self._selection) @ ca.vertcat(r.u, r.w, r.x)
+        return _sx_function("actuated_coordinates", [r.x], [s], ["x"], ["s"])
 
     @cached_property
     def jacobians(self) -> ca.Function:

@@ -60,6 +60,8 @@ reported by :attr:`RobotDescription.is_redundant` (the paper's 3-RRR: 3 actuator
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -95,6 +97,7 @@ __all__ = [
     "Trajectory",
     "Workspace",
     "description_from_mapping",
+    "description_from_parameters",
     "list_robots",
     "load_robot",
     "to_robot_parameters",
@@ -236,3 +239,84 @@ def to_robot_parameters(description: RobotDescription) -> RobotParameters:
         coulomb_velocity_scale=drive.coulomb_velocity,
         branch=description.working_mode,  # type: ignore[arg-type]
     )
+
+
+#: The robot :func:`description_from_parameters` describes: the paper's 3-RRR.
+PAPER_ROBOT = "paper_3rrr"
+
+
+@functools.cache
+def _paper_description() -> RobotDescription:
+    # Read and checked once per process: every Robot3RRR starts from it.
+    return load_robot(PAPER_ROBOT)
+
+
+def description_from_parameters(params: RobotParameters) -> RobotDescription:
+    """The description of the paper's 3-RRR with the numbers of ``params``.
+
+    The inverse of :func:`to_robot_parameters`: the active and passive bars become every
+    leg's two links, the base joints the legs' bases, the end-effector mass the payload, the
+    joint friction the revolute drive's and the branch the working mode. Everything
+    :class:`~model.parameters.RobotParameters` does not hold (the name, the workspace, the
+    trajectory, the drive's torque limit and encoder) is ``model/robots/paper_3rrr.toml``'s.
+    ``to_robot_parameters(description_from_parameters(params)) == params``, and
+    ``description_from_parameters(RobotParameters())`` is ``load_robot("paper_3rrr")``.
+
+    The result is not re-checked as a file is (:func:`load_robot`): ``params`` validated
+    itself (positive lengths and masses, centres of mass on their links, chains that can
+    meet), and a perturbed plant (:meth:`model.conditions.PlantCondition.plant_parameters`)
+    keeps the paper's workspace box even where its legs reach it less comfortably.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The paper's robot's numbers (SI units, :mod:`model.parameters`).
+
+    Returns
+    -------
+    RobotDescription
+        A point end effector on three RRR legs, each actuated at its base joint; its
+        ``source`` is the paper's file, or ``"RobotParameters(...) on <file>"`` when
+        ``params`` differs from the file's numbers.
+
+    Raises
+    ------
+    TypeError
+        ``params`` is not a RobotParameters.
+    """
+    if not isinstance(params, RobotParameters):
+        raise TypeError(f"params must be a RobotParameters, got {type(params).__name__}")
+    paper = _paper_description()
+    active = Link(
+        length=params.active_link_length,
+        mass=params.active_link_mass,
+        com=params.active_link_com,  # type: ignore[arg-type]  # filled in by RobotParameters
+        inertia=params.active_link_inertia,  # type: ignore[arg-type]
+    )
+    passive = Link(
+        length=params.passive_link_length,
+        mass=params.passive_link_mass,
+        com=params.passive_link_com,  # type: ignore[arg-type]
+        inertia=params.passive_link_inertia,  # type: ignore[arg-type]
+    )
+    joints = (Joint("R", True), Joint("R", False), Joint("R", False))
+    legs = tuple(
+        Leg(base=base, joints=joints, links=(active, passive)) for base in params.base_joints
+    )
+    drive = paper.revolute_drive
+    assert drive is not None  # the paper's file drives its base joints
+    described = dataclasses.replace(
+        paper,
+        legs=legs,
+        working_mode=params.branch,
+        payload=Payload(mass=params.end_effector_mass),
+        revolute_drive=dataclasses.replace(
+            drive,
+            viscous=params.active_joint_friction,
+            coulomb=params.active_joint_coulomb_friction,
+            coulomb_velocity=params.coulomb_velocity_scale,
+        ),
+    )
+    if described == paper:
+        return paper
+    return dataclasses.replace(described, source=f"{params!r} on {paper.source}")

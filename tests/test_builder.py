@@ -1,7 +1,8 @@
 """The generic builder (model.builder): a robot's Functions from its description.
 
-The paper's 3-RRR through the builder must be Robot3RRR (to 1e-14 relative; it is bit-identical
-on the states drawn here), with every term switched on too; property tests on the paper's
+The paper's 3-RRR through the builder must be Robot3RRR bit for bit (Robot3RRR is the builder
+of the description its parameters make; tests/test_robot_builder.py compares the graphs), with
+every term switched on too; property tests on the paper's
 robot and the five-bar (and on variants planted in their descriptions: an elbow-driven
 five-bar, a fourth leg) check the kinematics, the Lagrangian's structure and the two forms of
 the dynamics against each other.
@@ -28,8 +29,9 @@ from model.description import (
     to_robot_parameters,
 )
 
-#: Largest relative difference allowed between the builder's paper robot and Robot3RRR.
-EXACT = 1e-14
+#: Largest relative difference allowed between the builder's paper robot and Robot3RRR: none,
+#: they are one graph.
+EXACT = 0.0
 SETTINGS = settings(max_examples=25, deadline=None)
 
 
