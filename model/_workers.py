@@ -57,23 +57,28 @@ if hasattr(os, "register_at_fork"):
 
 
 class _Slot:
-    """One FunctionBuffer of the rollout, bound once to arrays it owns.
+    """One FunctionBuffer of a rollout Function, bound once to arrays it owns.
 
     The buffer keeps raw pointers, so it only ever points at this slot's arrays (the
-    constant inputs, its ``gains`` and its outputs, one rollout in CasADi's layout: (N, k)
-    row-major is (k, N) column-major): no pointer outlives the array it points into.
+    constant inputs, its ``gains``, its ``bounds`` if the Function takes them, and its
+    outputs, one rollout in CasADi's layout: (N, k) row-major is (k, N) column-major): no
+    pointer outlives the array it points into. ``outputs`` follow the Function's outputs.
     """
 
     def __init__(self, function: ca.Function, constants: tuple[np.ndarray, ...], n_gains: int):
         n_steps = constants[1].shape[0]
         self.constants = constants
         self.gains = np.zeros(n_gains)
-        self.p, self.theta, self.tau = (np.empty((n_steps, k)) for k in (2, 3, 3))
-        self.alive, self.saturated = np.empty(n_steps), np.empty(n_steps)
+        extra = function.n_in() - len(constants) - 1
+        self.bounds = np.zeros(function.size1_in(function.n_in() - 1)) if extra else None
+        self.outputs = [
+            np.empty((n_steps, k)) if k > 1 else np.empty(n_steps)
+            for k in (function.size1_out(i) for i in range(function.n_out()))
+        ]
         with _CASADI_LOCK:
             self.buffer, self.evaluate = function.buffer()
-        for i, array in enumerate((*constants, self.gains)):
+        inputs = (*constants, self.gains) + ((self.bounds,) if extra else ())
+        for i, array in enumerate(inputs):
             self.buffer.set_arg(i, memoryview(array))
-        outputs = (self.p, self.theta, self.tau, self.alive, self.saturated)
-        for i, array in enumerate(outputs):
+        for i, array in enumerate(self.outputs):
             self.buffer.set_res(i, memoryview(array))

@@ -9,25 +9,40 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tracking_metrics", "batch_tracking_metrics", "METRIC_UNITS"]
+__all__ = ["tracking_metrics", "batch_tracking_metrics", "metric_units", "METRIC_UNITS"]
 
-METRIC_UNITS: dict[str, str] = {
-    "rmse_x": "m",
-    "rmse_y": "m",
-    "rmse_cartesian": "m",
-    **{f"rmse_theta_{i}": "rad" for i in (1, 2, 3)},
-    "rmse_joint": "rad",
-    **{f"tau_rms_{i}": "N m" for i in (1, 2, 3)},
-    **{f"tau_peak_{i}": "N m" for i in (1, 2, 3)},
-    **{f"effort_{i}": "N^2 m^2 s" for i in (1, 2, 3)},
-    **{f"chattering_{i}": "N m" for i in (1, 2, 3)},
-    "chattering_max": "N m",
-    "chattering_peak_max": "N m",
-    "ise": "m^2 s",
-    "iae": "m s",
-    "itae": "m s^2",
-    "saturated_fraction": "1",
-}
+
+def metric_units(n_joints: int = 3) -> dict[str, str]:
+    """Every metric's name and SI unit, for a robot of ``n_joints`` actuated joints.
+
+    Parameters
+    ----------
+    n_joints : int
+        The actuated joints (3 for the paper's robot); the per-joint metrics are numbered
+        from 1. The units are a revolute joint's (rad, N m); a prismatic joint's are m and N.
+    """
+    joints = range(1, n_joints + 1)
+    return {
+        "rmse_x": "m",
+        "rmse_y": "m",
+        "rmse_cartesian": "m",
+        **{f"rmse_theta_{i}": "rad" for i in joints},
+        "rmse_joint": "rad",
+        **{f"tau_rms_{i}": "N m" for i in joints},
+        **{f"tau_peak_{i}": "N m" for i in joints},
+        **{f"effort_{i}": "N^2 m^2 s" for i in joints},
+        **{f"chattering_{i}": "N m" for i in joints},
+        "chattering_max": "N m",
+        "chattering_peak_max": "N m",
+        "ise": "m^2 s",
+        "iae": "m s",
+        "itae": "m s^2",
+        "saturated_fraction": "1",
+    }
+
+
+#: The metrics of the paper's robot (3 actuated joints): name -> SI unit.
+METRIC_UNITS: dict[str, str] = metric_units(3)
 
 
 def _rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -56,7 +71,7 @@ def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, st
         (``result.saturated``; 0 for a loop without one).
     """
     h = float(control_period)
-    e_p = result.p_desired - result.p
+    e_p = result.p_desired[:, :2] - result.p[:, :2]  # the position (a platform's angle apart)
     e_theta = np.angle(np.exp(1j * (result.theta_a_desired - result.theta_a)))
     norm_e = np.linalg.norm(e_p, axis=1)
     tau = result.tau
@@ -71,19 +86,20 @@ def tracking_metrics(result, control_period: float) -> dict[str, tuple[float, st
     }
     rms_theta, rms_tau = _rms(e_theta), _rms(tau)
     peak, effort = np.max(np.abs(tau), axis=0), np.sum(tau**2, axis=0) * h
-    steps = np.diff(tau, axis=0) if tau.shape[0] > 1 else np.zeros((1, 3))
+    n_joints = tau.shape[1]
+    steps = np.diff(tau, axis=0) if tau.shape[0] > 1 else np.zeros((1, n_joints))
     chatter = _rms(steps)
-    for i in range(3):
+    for i in range(n_joints):
         values[f"rmse_theta_{i + 1}"] = rms_theta[i]
         values[f"tau_rms_{i + 1}"] = rms_tau[i]
         values[f"tau_peak_{i + 1}"] = peak[i]
         values[f"effort_{i + 1}"] = effort[i]
         values[f"chattering_{i + 1}"] = chatter[i]
-    values["chattering_max"] = max(values[f"chattering_{i}"] for i in (1, 2, 3))
+    values["chattering_max"] = max(values[f"chattering_{i + 1}"] for i in range(n_joints))
     values["chattering_peak_max"] = np.max(np.abs(steps))
     saturated = getattr(result, "saturated", None)
     values["saturated_fraction"] = 0.0 if saturated is None else np.mean(saturated)
-    return {name: (float(values[name]), unit) for name, unit in METRIC_UNITS.items()}
+    return {name: (float(values[name]), unit) for name, unit in metric_units(n_joints).items()}
 
 
 def _time_last(x: np.ndarray) -> np.ndarray:
@@ -113,15 +129,16 @@ def batch_tracking_metrics(
     ----------
     t : numpy.ndarray, shape (N,)
         Sample times, s.
-    p : numpy.ndarray, shape (n, N, 2)
-        Measured end-effector positions of the n rollouts, m.
-    p_desired : numpy.ndarray, shape (N, 2)
+    p : numpy.ndarray, shape (n, N, 2) or (n, N, 3)
+        Measured end-effector positions of the n rollouts, m (a platform's pose ``x, y,
+        phi``: its angle is left out of the position metrics).
+    p_desired : numpy.ndarray, shape (N, 2) or (N, 3)
         Desired positions (shared by the batch), m.
-    theta_a : numpy.ndarray, shape (n, N, 3)
+    theta_a : numpy.ndarray, shape (n, N, n_act)
         Measured active joint angles, rad.
-    theta_a_desired : numpy.ndarray, shape (N, 3)
+    theta_a_desired : numpy.ndarray, shape (N, n_act)
         Desired active joint angles, rad.
-    tau : numpy.ndarray, shape (n, N, 3)
+    tau : numpy.ndarray, shape (n, N, n_act)
         Applied torques, N m.
     control_period : float
         Sampling period, s.
@@ -136,8 +153,8 @@ def batch_tracking_metrics(
     """
     h = float(control_period)
     t = np.asarray(t, dtype=float)
-    p, theta, tau = _time_last(p), _time_last(theta_a), _time_last(tau)  # (n, k, N)
-    p_d = _time_last(np.asarray(p_desired, dtype=float)[None])  # (1, 2, N)
+    p, theta, tau = _time_last(p[..., :2]), _time_last(theta_a), _time_last(tau)  # (n, k, N)
+    p_d = _time_last(np.asarray(p_desired, dtype=float)[None, :, :2])  # (1, 2, N)
     theta_d = _time_last(np.asarray(theta_a_desired, dtype=float)[None])  # (1, 3, N)
     with np.errstate(all="ignore"):
         e_p = p_d - p
@@ -161,7 +178,8 @@ def batch_tracking_metrics(
         else:
             chatter = np.zeros(tau.shape[:2])
             step_peak = np.zeros(tau.shape[0])
-    for i in range(3):
+    n_joints = tau.shape[1]
+    for i in range(n_joints):
         values[f"rmse_theta_{i + 1}"] = rms_theta[:, i]
         values[f"tau_rms_{i + 1}"] = rms_tau[:, i]
         values[f"tau_peak_{i + 1}"] = peak[:, i]
@@ -173,4 +191,4 @@ def batch_tracking_metrics(
         values["saturated_fraction"] = np.zeros(p.shape[0])
     else:
         values["saturated_fraction"] = np.mean(np.asarray(saturated, dtype=bool), axis=1)
-    return {name: (values[name], unit) for name, unit in METRIC_UNITS.items()}
+    return {name: (values[name], unit) for name, unit in metric_units(n_joints).items()}

@@ -41,7 +41,7 @@ from model.closed_loop import (
 )
 from model.closed_loop_inputs import _flat, desired_joints, initial_state
 from model.codegen import compile_function
-from model.rollout import rollout_function
+from model.rollout import HardBounds, rollout_function
 from model.simulation_result import SimulationResult, _batch_results
 from model.trajectory import WaypointTrajectory
 
@@ -213,24 +213,27 @@ class ClosedLoopSimulator:
         self.desired = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
         self.model_robot = robot if model_robot is None else model_robot
         self.theta_desired, self.dtheta_desired = desired_joints(self.model_robot, self.t, p_d, v_d)
+        n_act = self.theta_desired.shape[1]  # the actuated joints
         if disturbance is None:
-            self.disturbance = np.zeros((self.n_steps, 3))
+            self.disturbance = np.zeros((self.n_steps, n_act))
         else:
             self.disturbance = np.asarray(disturbance(self.t + 0.5 * h), dtype=float)
-            if self.disturbance.shape != (self.n_steps, 3):
+            if self.disturbance.shape != (self.n_steps, n_act):
                 raise ValueError(
-                    f"disturbance(t) must return shape ({self.n_steps}, 3), "
+                    f"disturbance(t) must return shape ({self.n_steps}, {n_act}), "
                     f"got {self.disturbance.shape}"
                 )
         sensors = self.settings.sensors
         # The noise is an input of the rollout, drawn once here from its own seed.
-        self.noise = np.zeros((self.n_steps, 3))
+        self.noise = np.zeros((self.n_steps, n_act))
         if sensors.noise_std > 0:
             rng = np.random.default_rng(sensors.noise_seed)
-            self.noise = sensors.noise_std * rng.standard_normal((self.n_steps, 3))
+            self.noise = sensors.noise_std * rng.standard_normal((self.n_steps, n_act))
         self.step = build_step(robot, control_law, self.settings)
         rollout = rollout_function(self.step, self.n_steps, self.n_gains)
+        self._build_dir = build_dir
         self.function = compile_function(rollout, build_dir=build_dir) if compiled else rollout
+        self._stopping: ca.Function | None = None  # built on the first call with bounds
         self._x0 = initial_state(robot, self.settings, np.asarray(trajectory.start), self.noise[0])
         self.compiled = self.function is not rollout
         # The constant inputs in CasADi's layout ((k, N) column-major is (N, k) row-major),
@@ -246,7 +249,7 @@ class ClosedLoopSimulator:
                 self.noise,
             )
         )
-        self._slots: list[_Slot] = []
+        self._slots: dict[str, list[_Slot]] = {}
         self._slots_lock = threading.Lock()
 
     def __getstate__(self) -> dict:
@@ -256,7 +259,16 @@ class ClosedLoopSimulator:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._slots, self._slots_lock = [], threading.Lock()
+        self._slots, self._slots_lock = {}, threading.Lock()
+
+    def _stopping_function(self) -> ca.Function:
+        """The rollout that stops at the first period breaking a hard bound (built once)."""
+        with self._slots_lock:
+            if self._stopping is None:
+                rollout = rollout_function(self.step, self.n_steps, self.n_gains, stop=True)
+                self._stopping = (compile_function(rollout, build_dir=self._build_dir)
+                                  if self.compiled else rollout)  # fmt: skip
+            return self._stopping
 
     def _check_gains(self, gains: np.ndarray) -> np.ndarray:
         gains = np.asarray(gains, dtype=float)
@@ -296,7 +308,7 @@ class ClosedLoopSimulator:
         return self.simulate_batch(gains, n_threads=1)[0]
 
     def simulate_batch(
-        self, gains: np.ndarray, n_threads: int | None = None
+        self, gains: np.ndarray, n_threads: int | None = None, bounds: HardBounds | None = None
     ) -> list[SimulationResult]:
         """Run one rollout per gain vector, spread over worker threads.
 
@@ -313,6 +325,11 @@ class ClosedLoopSimulator:
             Worker threads (the calling thread is one of them); default
             :func:`default_workers`, at most n. CasADi's virtual machine (``compiled=False``
             or no C compiler) always runs in the calling thread alone.
+        bounds : model.rollout.HardBounds, optional
+            Stop each rollout after the first period that breaks one of these bounds
+            (:func:`model.rollout.first_breach`): its result has ``stopped_at`` set and no
+            metrics, and its series past that period are frozen. Every period up to it is
+            bit-identical to the full rollout's. Default: run every period.
 
         Raises
         ------
@@ -324,19 +341,25 @@ class ClosedLoopSimulator:
         n, n_steps = gains.shape[0], self.n_steps
         if n == 0:  # nothing to run (CasADi cannot map over zero members)
             return []
+        if bounds is not None and not isinstance(bounds, HardBounds):
+            raise TypeError(f"bounds must be a model.rollout.HardBounds, got {bounds!r}")
+        stopping = bounds is not None and bounds.active
+        function = self._stopping_function() if stopping else self.function
         workers = default_workers() if n_threads is None else int(n_threads)
         if workers < 1:
             raise ValueError(f"n_threads must be >= 1, got {n_threads!r}")
         workers = min(workers, n) if self.compiled else 1
         # Time-contiguous batch arrays, (n, k, N): each member's series is a (N, k) view
         # with contiguous columns, the layout the metrics sum along.
-        p, theta, tau = (np.empty((n, k, n_steps)) for k in (2, 3, 3))
-        alive, saturated = np.empty((n, n_steps)), np.empty((n, n_steps))
+        p, theta, tau = (np.empty((n, function.size1_out(i), n_steps)) for i in (0, 1, 2))
+        alive, saturated, broken = (np.empty((n, n_steps)) for _ in range(3))
         members = itertools.count()  # next() is atomic: workers pick rows as they free up
         failed = threading.Event()
 
         def work() -> None:
-            slot = self._checkout_slot()
+            slot = self._checkout_slot(function)
+            if stopping:
+                slot.bounds[:] = bounds.loop_values()
             try:
                 while not failed.is_set() and (k := next(members)) < n:
                     slot.gains[:] = gains[k]
@@ -345,13 +368,16 @@ class ClosedLoopSimulator:
                     if status != 0:
                         failed.set()
                         raise RolloutEvaluationError(
-                            f"{self.function.name()} failed (CasADi status {status}) on batch "
+                            f"{function.name()} failed (CasADi status {status}) on batch "
                             f"member {k}, gains {gains[k].tolist()}"
                         )
-                    p[k], theta[k], tau[k] = slot.p.T, slot.theta.T, slot.tau.T
-                    alive[k], saturated[k] = slot.alive, slot.saturated
+                    out = slot.outputs
+                    p[k], theta[k], tau[k] = out[0].T, out[1].T, out[2].T
+                    alive[k], saturated[k] = out[3], out[4]
+                    if stopping:
+                        broken[k] = out[5]
             finally:
-                self._release_slot(slot)
+                self._release_slot(function, slot)
 
         if workers == 1:
             work()
@@ -364,17 +390,19 @@ class ClosedLoopSimulator:
             for error in errors:
                 if error is not None:
                     raise error
-        return self._results(p, theta, tau, alive, saturated, workers)
+        return self._results(p, theta, tau, alive, saturated, workers,
+                             broken if stopping else None)  # fmt: skip
 
-    def _checkout_slot(self) -> _Slot:
+    def _checkout_slot(self, function: ca.Function) -> _Slot:
         with self._slots_lock:
-            if self._slots:
-                return self._slots.pop()
-        return _Slot(self.function, self._constants, self.n_gains)
+            free = self._slots.setdefault(function.name(), [])
+            if free:
+                return free.pop()
+        return _Slot(function, self._constants, self.n_gains)
 
-    def _release_slot(self, slot: _Slot) -> None:
+    def _release_slot(self, function: ca.Function, slot: _Slot) -> None:
         with self._slots_lock:
-            self._slots.append(slot)
+            self._slots[function.name()].append(slot)
 
     def simulate_stepwise(self, gains: np.ndarray) -> SimulationResult:
         """Slow path for checking: a plain Python loop over the (uncompiled) step Function.
@@ -385,7 +413,8 @@ class ClosedLoopSimulator:
             The control law's gains.
         """
         gains = self._check_gains(gains)[0]
-        x = np.concatenate([self._x0[0:4], [1.0], self._x0[4:]])
+        n_pose = 2 * self.step.size1_out(1)  # the pose and its velocity
+        x = np.concatenate([self._x0[0:n_pose], [1.0], self._x0[n_pose:]])
         rows = []
         for k in range(self.n_steps):
             x_next, p, theta, tau, alive, saturated, _ = self.step(
@@ -403,6 +432,8 @@ class ClosedLoopSimulator:
         series = (a.T[None] for a in (p, theta, tau))
         return self._results(*series, alive[None], saturated[None])[0]
 
-    def _results(self, p, theta, tau, alive, saturated, workers: int = 1) -> list[SimulationResult]:
+    def _results(
+        self, p, theta, tau, alive, saturated, workers: int = 1, broken=None
+    ) -> list[SimulationResult]:
         """One result per member from time-last batch arrays (n, k, N), ``alive`` (n, N)."""
-        return _batch_results(self, p, theta, tau, alive, saturated, workers)
+        return _batch_results(self, p, theta, tau, alive, saturated, workers, broken)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -42,7 +43,14 @@ class SimulationResult:
         Why it is infeasible, with the time it happened.
     metrics : dict
         ``name -> (value, unit)`` of :func:`model.metrics.tracking_metrics`; empty when
-        infeasible.
+        infeasible or stopped.
+    failed_at : int or None
+        The first period whose state is no longer valid (the step before it failed); the
+        series from there on are not the robot's. None when feasible.
+    stopped_at : int or None
+        The period that broke a hard bound when the rollout was told to stop there
+        (``ClosedLoopSimulator.simulate_batch(..., bounds=...)``): the series after it are
+        frozen, and the result has no metrics. None for a rollout run to its end.
     """
 
     t: np.ndarray
@@ -56,6 +64,8 @@ class SimulationResult:
     feasible: bool
     reason: str | None = None
     metrics: dict[str, tuple[float, str]] = field(default_factory=dict, compare=False)
+    failed_at: int | None = None
+    stopped_at: int | None = None
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The time series as a dict of arrays (the ``.npz`` layout of ``it2rrr simulate``)."""
@@ -64,12 +74,18 @@ class SimulationResult:
 
 
 def _batch_results(
-    sim: ClosedLoopSimulator, p, theta, tau, alive, saturated, workers: int = 1
+    sim: ClosedLoopSimulator, p, theta, tau, alive, saturated, workers: int = 1, broken=None
 ) -> list[SimulationResult]:
-    """One result per member from time-last batch arrays (n, k, N), ``alive`` (n, N)."""
+    """One result per member from time-last batch arrays (n, k, N), ``alive`` (n, N).
+
+    ``broken`` (n, N), from a rollout told to stop at a hard bound: 1 from the period that
+    broke one on (None: every rollout ran to its end).
+    """
     dead = alive < 0.5
     feasible = ~dead.any(axis=1) & np.isfinite(tau).all(axis=(1, 2))
     first_dead = np.where(dead.any(axis=1), np.argmax(dead, axis=1), 0)
+    stopped = np.zeros(p.shape[0], dtype=bool) if broken is None else (broken > 0.5).any(axis=1)
+    first_broken = np.argmax(broken > 0.5, axis=1) if broken is not None else first_dead
 
     def metrics_of(members: slice) -> dict[str, tuple[np.ndarray, str]]:
         # Each member's metrics depend on its own rows only: any split is bit-identical.
@@ -116,9 +132,13 @@ def _batch_results(
             feasible=bool(feasible[k]),
             reason=reason,
         )
-        if feasible[k]:
+        if stopped[k]:
+            result = dataclasses.replace(result, stopped_at=int(first_broken[k]))
+        elif feasible[k]:
             result.metrics.update(
                 {name: (float(v[k]), unit) for name, (v, unit) in metrics.items()}
             )
+        if dead[k].any():
+            result = dataclasses.replace(result, failed_at=int(first_dead[k]))
         results.append(result)
     return results

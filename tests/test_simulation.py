@@ -240,7 +240,7 @@ def test_failed_evaluation_is_a_clear_error(pd_sim, monkeypatch):
         self.buffer = Failing(self.buffer)
 
     monkeypatch.setattr(simulation._Slot, "__init__", broken)
-    monkeypatch.setattr(pd_sim, "_slots", [])
+    monkeypatch.setattr(pd_sim, "_slots", {})
     with pytest.raises(simulation.RolloutEvaluationError, match="batch member"):
         pd_sim.simulate_batch(np.array([[600.0, 12.0], [300.0, 6.0]]), n_threads=2)
     with pytest.raises(ValueError, match="n_threads"):

@@ -11,23 +11,31 @@ A cost's parameters are read from the table ``[cost.NAME]`` of the scenario file
 default is the documented choice (its :attr:`CostParameter.description` gives the reason),
 the file may override it within the parameter's limits. :func:`evaluate` computes a cost,
 +inf for an infeasible rollout (for every cost, so no cost function sees one).
+
+A cost with hard bounds (:attr:`Cost.hard_bounds`, the realizable cost) is decided at the
+first period that certainly breaks one (:func:`model.rollout.first_breach`): nothing after
+it changes the cost, so :func:`batch_costs` lets the rollouts stop there
+(``ClosedLoopSimulator.simulate_batch(..., bounds=...)``), and the cost is the same number
+whether they stopped or ran to the end.
 """
 
 from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from model.simulation import SimulationResult
+import numpy as np
+
+from model.rollout import HardBounds, first_breach
+from model.simulation import ClosedLoopSimulator, SimulationResult
 
 __all__ = [
-    "COSTS", "Cost", "CostParameter", "REALIZABLE_COST", "UNREALIZABLE_COST", "evaluate",
-    "parse_costs",
-    "realizability_violation",
+    "COSTS", "Cost", "CostParameter", "REALIZABLE_COST", "UNREALIZABLE_COST", "batch_costs",
+    "evaluate", "parse_costs", "realizability_violation",
 ]  # fmt: skip
 
 
@@ -112,6 +120,9 @@ class Cost:
         (:func:`evaluate` returns +inf for an infeasible one without calling it).
     description : str
         What it measures, one or two sentences.
+    hard_bounds : callable, optional
+        ``hard_bounds(**parameters) -> model.rollout.HardBounds``: the bounds the cost treats
+        as constraints, decided at the first period that breaks one (None: none).
     """
 
     name: str
@@ -119,6 +130,7 @@ class Cost:
     parameters: Mapping[str, CostParameter]
     function: Callable[..., float]
     description: str
+    hard_bounds: Callable[..., HardBounds] | None = None
 
     def __post_init__(self) -> None:
         keywords = list(inspect.signature(self.function).parameters)[1:]
@@ -161,11 +173,19 @@ class Cost:
 COSTS: dict[str, Cost] = {}
 
 
-def _entry(name: str, unit: str, description: str, **parameters: CostParameter):
+def _entry(
+    name: str,
+    unit: str,
+    description: str,
+    hard_bounds: Callable[..., HardBounds] | None = None,
+    **parameters: CostParameter,
+):
     """Register the decorated function as the cost ``name`` (one entry of :data:`COSTS`)."""
 
     def register(function: Callable[..., float]) -> Callable[..., float]:
-        COSTS[name] = Cost(name, unit, MappingProxyType(parameters), function, description)
+        COSTS[name] = Cost(
+            name, unit, MappingProxyType(parameters), function, description, hard_bounds
+        )
         return function
 
     return register
@@ -227,13 +247,21 @@ REALIZABLE_COST = "rmse_cartesian_realizable"
 UNREALIZABLE_COST = 1.0  # m
 
 
+def _violation(ripple_peak: float, rms: Sequence[float], share: float, bounds: HardBounds) -> float:
+    """The sum of the relative excesses over ``bounds``; NaN counts as infinitely far."""
+    ratios = [ripple_peak / bounds.ripple - 1.0]
+    ratios += [value / bounds.rms - 1.0 for value in rms]
+    ratios.append(share - bounds.saturated_fraction)
+    return float(sum(r if r > 0 else (0.0 if r <= 0 else math.inf) for r in ratios))
+
+
 def realizability_violation(
     metrics: Mapping[str, tuple[float, str]],
     ripple_limit: float,
     saturation_limit: float,
     rms_torque_limit: float,
 ) -> float:
-    """How far a rollout breaks the bounds of a drive: 0 when it keeps every one.
+    """How far a whole rollout breaks the bounds of a drive: 0 when it keeps every one.
 
     Parameters
     ----------
@@ -252,22 +280,58 @@ def realizability_violation(
         The sum of the relative excesses ``max(0, value / bound - 1)`` (for the saturated
         fraction, its excess over the bound itself); NaN metrics count as infinitely far.
     """
-    ratios = [metrics["chattering_peak_max"][0] / ripple_limit - 1.0]
-    ratios += [metrics[f"tau_rms_{i}"][0] / rms_torque_limit - 1.0 for i in (1, 2, 3)]
-    ratios.append(metrics["saturated_fraction"][0] - saturation_limit)
-    return float(sum(r if r > 0 else (0.0 if r <= 0 else math.inf) for r in ratios))
+    bounds = HardBounds(ripple_limit, rms_torque_limit, saturation_limit)
+    n_joints = sum(1 for name in metrics if name.startswith("tau_rms_"))
+    rms = [metrics[f"tau_rms_{i}"][0] for i in range(1, n_joints + 1)]
+    return _violation(
+        metrics["chattering_peak_max"][0], rms, metrics["saturated_fraction"][0], bounds
+    )
+
+
+def _violation_at_breach(result: SimulationResult, bounds: HardBounds) -> float | None:
+    """The violation already certain at the first period breaking ``bounds``, or None.
+
+    Only the periods up to that one count (the series of a rollout that stopped there, or
+    of one that ran on, are the same up to it): the largest torque change so far, the RMS
+    and the saturated share of the whole rollout's N periods as far as they are summed.
+    A breach after the rollout failed does not count: from there on the series are not the
+    robot's.
+    """
+    n = len(result.t)
+    if result.stopped_at is not None:
+        end = result.stopped_at + 1
+    else:
+        end = result.failed_at if result.failed_at is not None else n
+    tau, saturated = result.tau[:end], result.saturated[:end]
+    k = first_breach(tau, saturated, bounds, n)
+    if k is None:
+        if result.stopped_at is not None:  # the loop's check is never ahead of first_breach
+            raise RuntimeError(f"a rollout stopped at period {result.stopped_at} keeps its bounds")
+        return None
+    with np.errstate(invalid="ignore"):
+        steps = np.abs(np.diff(tau[: k + 1], axis=0))
+        ripple = float(steps.max()) if k > 0 else 0.0
+        rms = np.sqrt(np.cumsum(tau[: k + 1] * tau[: k + 1], axis=0)[k] / n)
+    share = float(np.sum(saturated[: k + 1])) / n
+    return _violation(ripple, rms.tolist(), share, bounds)
 
 
 _DRIVE = "The bounds of the drive of scenarios.toml's conditions (see its [cost.NAME] table): "
+
+
+def _drive_bounds(ripple_limit: float, saturation_limit: float, rms_torque_limit: float):
+    return HardBounds(ripple_limit, rms_torque_limit, saturation_limit)
 
 
 @_entry(
     REALIZABLE_COST, "m",
     "The Cartesian RMSE of a rollout a drive can follow: every joint's torque change per "
     "period within ripple_limit, its RMS torque within rms_torque_limit, at most "
-    "saturation_limit of the periods at the torque limit. A bound is a constraint: an "
-    "unrealizable rollout costs UNREALIZABLE_COST (1 m) plus its violation, so it ranks "
-    "after every realizable one and by how far it breaks the bounds.",
+    "saturation_limit of the periods at the torque limit. A bound is a constraint, decided "
+    "at the first period that certainly breaks one: an unrealizable rollout costs "
+    "UNREALIZABLE_COST (1 m) plus the violation certain at that period, so it ranks after "
+    "every realizable one and by how far it breaks the bounds.",
+    hard_bounds=_drive_bounds,
     ripple_limit=CostParameter(
         "N m", 0.34, _DRIVE + "the largest torque change per period whose unmodelled lag in "
         "a winding of electrical time constant 0.525 ms stays within a tenth of the "
@@ -281,6 +345,8 @@ _DRIVE = "The bounds of the drive of scenarios.toml's conditions (see its [cost.
 )  # fmt: skip
 def _realizable(result: SimulationResult, ripple_limit: float, saturation_limit: float,
                 rms_torque_limit: float) -> float:  # fmt: skip
+    # Reached only by a rollout no period of which certainly broke a bound (evaluate):
+    # what remains is the rounding of the RMS at its bound, decided on the whole rollout.
     violation = realizability_violation(result.metrics, ripple_limit, saturation_limit,
                                         rms_torque_limit)  # fmt: skip
     if violation > 0:
@@ -332,18 +398,65 @@ def evaluate(
     Returns
     -------
     float
-        The cost, in the unit ``COSTS[name].unit``.
+        The cost, in the unit ``COSTS[name].unit``. A cost with hard bounds is decided at the
+        first period that breaks one, before and whatever the rest of the rollout (a failure
+        after it included); +inf for an infeasible rollout otherwise.
 
     Raises
     ------
     ValueError
-        For an unknown cost, an unknown parameter or a value outside its limits.
+        For an unknown cost, an unknown parameter or a value outside its limits, and for a
+        cost without hard bounds asked of a rollout that stopped at one.
     """
     entry = _registered(name)
     values = entry.resolve(parameters)
+    if entry.hard_bounds is not None:
+        violation = _violation_at_breach(result, entry.hard_bounds(**values))
+        if violation is not None:
+            return UNREALIZABLE_COST + violation
     if not result.feasible:
         return math.inf
+    if result.stopped_at is not None:
+        raise ValueError(f"the cost {name!r} has no hard bounds: it needs whole rollouts, "
+                         f"and this one stopped at period {result.stopped_at}")  # fmt: skip
     return float(entry.function(result, **values))
+
+
+def batch_costs(
+    simulator: ClosedLoopSimulator,
+    gains: np.ndarray,
+    name: str,
+    parameters: Mapping[str, Any] | None = None,
+    n_threads: int | None = None,
+) -> np.ndarray:
+    """The tuning cost of one rollout per gain vector, each rollout only as long as it must be.
+
+    A cost with hard bounds lets each rollout stop at the first period that breaks one;
+    the costs are the same numbers as :func:`evaluate` of the whole rollouts.
+
+    Parameters
+    ----------
+    simulator : model.simulation.ClosedLoopSimulator
+        The closed loop.
+    gains : numpy.ndarray, shape (n, n_gains)
+        One gain vector per row.
+    name : str
+        A key of :data:`COSTS`.
+    parameters : Mapping, optional
+        The cost's parameters (default: its documented defaults).
+    n_threads : int, optional
+        Worker threads of the batch (the costs do not depend on it).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The costs, in the unit ``COSTS[name].unit``.
+    """
+    entry = _registered(name)
+    values = entry.resolve(parameters)
+    bounds = entry.hard_bounds(**values) if entry.hard_bounds is not None else None
+    results = simulator.simulate_batch(gains, n_threads=n_threads, bounds=bounds)
+    return np.array([evaluate(result, name, values) for result in results], dtype=float)
 
 
 def parse_costs(tables: Any, where: str) -> dict[str, dict[str, float]]:

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from reports.config.costs import COSTS, evaluate
+from reports.config.costs import COSTS, batch_costs
 from reports.control.registry import controller, controller_names, search_bounds
 from reports.control.simulators import make_simulator
 from reports.files.io import atomic_write_bytes, check_writable, to_jsonable
@@ -114,8 +114,7 @@ def run(args: argparse.Namespace) -> int:
     compile_time = time.perf_counter() - start
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
-        results = simulator.simulate_batch(gains)
-        return np.array([evaluate(r, cost_name, cost_parameters) for r in results])
+        return batch_costs(simulator, gains, cost_name, cost_parameters)
 
     # The checkpoint's name carries the settings, so a changed setting never resumes a stale run.
     key = hashlib.sha256(json.dumps(to_jsonable(signature), sort_keys=True).encode())

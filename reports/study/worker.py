@@ -21,7 +21,13 @@ from typing import Any
 import numpy as np
 
 from reports.config.conditions import load_conditions, parse_conditions
-from reports.config.costs import COSTS, REALIZABLE_COST, evaluate, realizability_violation
+from reports.config.costs import (
+    COSTS,
+    REALIZABLE_COST,
+    batch_costs,
+    evaluate,
+    realizability_violation,
+)
 from reports.config.scenarios import parse_config
 from reports.control.registry import controller, search_bounds
 from reports.control.simulators import make_simulator
@@ -198,8 +204,7 @@ def run_task(task: Task, rollout_threads: int = 1) -> dict[str, Any]:
     names = [name for name in METRICS if name != "cost"]
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
-        costs = [[evaluate(r, task.cost_name, parameters)
-                  for r in sim.simulate_batch(gains, n_threads=rollout_threads)]
+        costs = [batch_costs(sim, gains, task.cost_name, parameters, rollout_threads)
                  for sim in simulators]  # fmt: skip
         return robust_costs(np.array(costs))
 
