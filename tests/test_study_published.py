@@ -70,19 +70,59 @@ def test_a_published_row_this_code_does_not_give_again_fails(study, tmp_path, ca
     assert "rmse_cartesian is" in err and "published" in err
 
 
-def test_results_of_another_code_version_are_not_verified_and_say_why(study, tmp_path, capsys):
+def _as_another_code_version(folder, version, keys=True):
+    """Rewrite a published table as if another code version had made the same numbers."""
+    import dataclasses
+
+    from reports.study.published import published_rows
+    from reports.study.runner import code_version, make_tasks
+    from reports.study.spec import load_spec
+    from reports.study.store import write_table
+
+    rows = published_rows(folder)
+    now = {t.key: t for t in make_tasks(load_spec(folder.parents[1] / "pub.toml"))}
+    for row in rows:
+        task = now[row["task"]]
+        assert task.code_version == code_version() == row["code_version"]
+        row["code_version"] = version
+        row["task"] = dataclasses.replace(task, code_version=version).key if keys else "0" * 20
+    write_table(folder, rows)
+    return rows
+
+
+def test_results_of_another_code_version_are_verified_number_for_number(study, tmp_path, capsys):
+    main, spec, out, folder = study
+    assert main([*_base(spec, out), "--publish"]) == 0
+    _as_another_code_version(folder, "0123456789abcdef")
+    capsys.readouterr()
+    assert main([*_base(spec, tmp_path / "fresh"), "--verify", "2"]) == 0
+    printed = capsys.readouterr().out
+    assert "2 of 2 tasks bit-identical" in printed and "code version 0123456789abcdef" in printed
+
+
+def test_another_code_version_that_gives_other_numbers_fails(study, tmp_path, capsys):
     from reports.study.published import published_rows
     from reports.study.store import write_table
 
     main, spec, out, folder = study
     assert main([*_base(spec, out), "--publish"]) == 0
-    rows = published_rows(folder)
+    rows = _as_another_code_version(folder, "0123456789abcdef")
     for row in rows:
-        row["task"], row["code_version"] = "0" * 20, "0123456789abcdef"
+        row["max_error"] = math.nextafter(row["max_error"], math.inf)
     write_table(folder, rows)
     capsys.readouterr()
+    assert main([*_base(spec, tmp_path / "fresh"), "--verify", "1"]) == 1
+    assert "max_error is" in capsys.readouterr().err
+    assert published_rows(folder)[0]["code_version"] == "0123456789abcdef"
+
+
+def test_results_of_other_cells_are_not_verified_and_say_why(study, tmp_path, capsys):
+    main, spec, out, folder = study
+    assert main([*_base(spec, out), "--publish"]) == 0
+    _as_another_code_version(folder, "0123456789abcdef", keys=False)
+    capsys.readouterr()
     assert main([*_base(spec, tmp_path / "fresh"), "--verify", "1"]) == 2
-    assert "code version 0123456789abcdef" in capsys.readouterr().err
+    assert "scenario or study file differs" in capsys.readouterr().err
 
 
 def test_the_report_summary_is_recomputed_from_the_published_table(study, tmp_path):

@@ -185,15 +185,21 @@ def _published_html(summary: dict[str, Any]) -> str:
         f"(from the first task record to the last), code version "
         f"{H.esc(pub['code_version'])} (git {H.esc(str(pub.get('git_commit'))[:12])}). "
     )
+    check = pub.get("verification")
     if pub["matches"]:
         text += "This checkout's code version is the same. "
+    elif check and check.get("checked") and check["identical"] == check["checked"]:
+        text += (
+            f"This checkout's code version is {H.esc(pub['code_version_now'])}: the code that "
+            "makes the results changed since, and the tasks rerun below with it give the "
+            "committed numbers bit for bit. "
+        )
     else:
         text += (
             f"<strong>This checkout's code version is {H.esc(pub['code_version_now'])}: the "
             "code that makes the results changed since; rerun <code>make study</code> and "
             "publish it.</strong> "
         )
-    check = pub.get("verification")
     if check is None:
         text += "No task was rerun in this build."
     elif check.get("reason"):

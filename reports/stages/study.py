@@ -203,8 +203,11 @@ def verify_committed(spec, tasks, args: argparse.Namespace) -> int:
         if not entry["identical"]:
             print(f"it2rrr study: {entry['file_name']} differs: {entry['difference']}",
                   file=sys.stderr)  # fmt: skip
+    across = result["across_versions"]
     print(f"study {spec.name}: {result['identical']} of {result['checked']} tasks bit-identical "
-          f"to the committed results on this {result['cpu']}")  # fmt: skip
+          f"to the committed results on this {result['cpu']}"
+          + (f" (committed by code version {across}, rerun by {tasks[0].code_version})"
+             if across else ""))  # fmt: skip
     return 0 if result["identical"] == result["checked"] else 1
 
 

@@ -18,6 +18,7 @@ CPU is an outcome to report, not an error of the results.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -166,19 +167,30 @@ def _same(a: Any, b: Any) -> bool:
     return type(a) is type(b) and a == b
 
 
-def compare_rows(old: list[dict[str, Any]], new: list[dict[str, Any]]) -> str | None:
+#: The columns that name the code version (the task key is a hash over it), left out of the
+#: comparison of a task rerun by another code version.
+VERSION_COLUMNS = ("task", "code_version")
+
+
+def compare_rows(
+    old: list[dict[str, Any]], new: list[dict[str, Any]], across_versions: bool = False
+) -> str | None:
     """The first difference between two lists of one task's rows, or None when identical.
 
     Parameters
     ----------
     old, new : list of dict
         Rows of the results table (the same task), in table order.
+    across_versions : bool
+        The new rows come from another code version: :data:`VERSION_COLUMNS` are not
+        compared (every number still is).
     """
+    skip = set(TIMING_COLUMNS) | (set(VERSION_COLUMNS) if across_versions else set())
     if len(old) != len(new):
         return f"{len(new)} rows against {len(old)} published"
     for i, (a, b) in enumerate(zip(old, new, strict=True)):
         for column in sorted(set(a) | set(b)):
-            if column in TIMING_COLUMNS:
+            if column in skip:
                 continue
             if not _same(a.get(column), b.get(column)):
                 return (f"row {i} ({a.get('row')}, Case {a.get('case')}, "
@@ -220,8 +232,11 @@ def verify_published(
     -------
     dict
         ``checked``, ``identical``, ``seed``, ``cpu``, ``tasks`` (``file_name``, ``identical``,
-        ``difference``) and ``reason`` (None, or why nothing could be checked: the code
-        version or the scenario file differs from the published one).
+        ``difference``), ``across_versions`` (None, or the published code version when this
+        checkout's differs: its tasks are then matched to the published ones by everything
+        but the code version, and every number of their rows compared) and ``reason``
+        (None, or why nothing could be checked: the scenario or study file differs from the
+        one the results came from).
     """
     from reports.study.execute import run_study
     from reports.study.store import table_rows
@@ -231,20 +246,23 @@ def verify_published(
     for row in rows:
         by_task.setdefault(row["task"], []).append(row)
     result: dict[str, Any] = {"checked": 0, "identical": 0, "seed": seed, "cpu": cpu_model(),
-                              "tasks": [], "reason": None}  # fmt: skip
-    candidates = [t for t in tasks if t.key in by_task]
+                              "tasks": [], "reason": None, "across_versions": None}  # fmt: skip
+    published = sorted({r["code_version"] for r in rows})
+    keys = {t.key: t.key for t in tasks}
+    if tasks and not any(k in by_task for k in keys) and len(published) == 1:
+        # Another code version: the same task is the one with the published version's key.
+        result["across_versions"] = published[0]
+        keys = {t.key: dataclasses.replace(t, code_version=published[0]).key for t in tasks}
+    candidates = [t for t in tasks if keys[t.key] in by_task]
     if not candidates:
-        published = {r["code_version"] for r in rows}
-        version = tasks[0].code_version if tasks else code_version()
         result["reason"] = (
-            f"the published results are of code version {', '.join(sorted(published))}, this "
-            f"checkout's is {version}" if version not in published else
-            "no published task has this checkout's key: the scenario or study file differs "
+            "no published task has this checkout's cells: the scenario or study file differs "
             "from the one the results came from")  # fmt: skip
         return result
     chosen = np.random.default_rng(seed).choice(len(candidates), min(count, len(candidates)),
                                                 replace=False)  # fmt: skip
     sample = [candidates[i] for i in sorted(chosen)]
+    across = result["across_versions"] is not None
     with tempfile.TemporaryDirectory(prefix="it2rrr-verify-") as tmp:
         run = run_study(spec, Path(tmp), tasks=sample, **run_options)
         for task in sample:
@@ -254,7 +272,7 @@ def verify_published(
                     str(e) for t, e in run.failures if t.key == task.key)  # fmt: skip
             else:
                 new = _roundtrip(table_rows([task], run.records))
-                entry["difference"] = compare_rows(by_task[task.key], new)
+                entry["difference"] = compare_rows(by_task[keys[task.key]], new, across)
                 entry["identical"] = entry["difference"] is None
             result["tasks"].append(entry)
     result["checked"] = len(sample)
