@@ -256,6 +256,11 @@ def _run(args: argparse.Namespace) -> int:
         if not finished(out, tasks) and published_folder(spec.name).is_dir():
             return verify_committed(spec, tasks, args)
         return verify(spec, out, tasks, args)
+    # What the end of the run needs, imported at its start: a run of hours must not meet a
+    # newer version of its own sources when it writes its summary.
+    import reports.study.plots  # noqa: F401
+    from reports.study.summary import write_summary
+
     run_ = run_study(
         spec, out, tasks=tasks, workers=args.workers, scheduler=args.scheduler,
         rollout_threads=args.rollout_threads, recheck=args.recheck,
@@ -263,8 +268,6 @@ def _run(args: argparse.Namespace) -> int:
     )  # fmt: skip
     rows = table_rows(tasks, run_.records)
     write_table(out, rows)
-    from reports.study.summary import write_summary
-
     summary = write_summary(out, spec, tasks, rows, run_)
     for task, error in run_.failures:
         print(f"it2rrr study: task {task.file_name} failed: {error}", file=sys.stderr)
