@@ -23,15 +23,16 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
-from model.rollout import HardBounds, first_breach
+from model.rollout import HardBounds
 from model.simulation import ClosedLoopSimulator, SimulationResult
+from reports.config.realizability import realizability_violation, violation_at_breach
 
 __all__ = [
     "COSTS", "Cost", "CostParameter", "REALIZABLE_COST", "UNREALIZABLE_COST", "batch_costs",
@@ -247,75 +248,6 @@ REALIZABLE_COST = "rmse_cartesian_realizable"
 UNREALIZABLE_COST = 1.0  # m
 
 
-def _violation(ripple_peak: float, rms: Sequence[float], share: float, bounds: HardBounds) -> float:
-    """The sum of the relative excesses over ``bounds``; NaN counts as infinitely far."""
-    ratios = [ripple_peak / bounds.ripple - 1.0]
-    ratios += [value / bounds.rms - 1.0 for value in rms]
-    ratios.append(share - bounds.saturated_fraction)
-    return float(sum(r if r > 0 else (0.0 if r <= 0 else math.inf) for r in ratios))
-
-
-def realizability_violation(
-    metrics: Mapping[str, tuple[float, str]],
-    ripple_limit: float,
-    saturation_limit: float,
-    rms_torque_limit: float,
-) -> float:
-    """How far a whole rollout breaks the bounds of a drive: 0 when it keeps every one.
-
-    Parameters
-    ----------
-    metrics : mapping
-        A rollout's :data:`model.metrics.METRIC_UNITS` metrics, ``name -> (value, unit)``.
-    ripple_limit : float
-        Bound on ``chattering_peak_max``, every joint's torque change over one period, N m.
-    saturation_limit : float
-        Bound on ``saturated_fraction``, the share of periods at the torque limit.
-    rms_torque_limit : float
-        Bound on each joint's ``tau_rms_i``, N m.
-
-    Returns
-    -------
-    float
-        The sum of the relative excesses ``max(0, value / bound - 1)`` (for the saturated
-        fraction, its excess over the bound itself); NaN metrics count as infinitely far.
-    """
-    bounds = HardBounds(ripple_limit, rms_torque_limit, saturation_limit)
-    n_joints = sum(1 for name in metrics if name.startswith("tau_rms_"))
-    rms = [metrics[f"tau_rms_{i}"][0] for i in range(1, n_joints + 1)]
-    return _violation(
-        metrics["chattering_peak_max"][0], rms, metrics["saturated_fraction"][0], bounds
-    )
-
-
-def _violation_at_breach(result: SimulationResult, bounds: HardBounds) -> float | None:
-    """The violation already certain at the first period breaking ``bounds``, or None.
-
-    Only the periods up to that one count (the series of a rollout that stopped there, or
-    of one that ran on, are the same up to it): the largest torque change so far, the RMS
-    and the saturated share of the whole rollout's N periods as far as they are summed.
-    A breach after the rollout failed does not count: from there on the series are not the
-    robot's.
-    """
-    n = len(result.t)
-    if result.stopped_at is not None:
-        end = result.stopped_at + 1
-    else:
-        end = result.failed_at if result.failed_at is not None else n
-    tau, saturated = result.tau[:end], result.saturated[:end]
-    k = first_breach(tau, saturated, bounds, n)
-    if k is None:
-        if result.stopped_at is not None:  # the loop's check is never ahead of first_breach
-            raise RuntimeError(f"a rollout stopped at period {result.stopped_at} keeps its bounds")
-        return None
-    with np.errstate(invalid="ignore"):
-        steps = np.abs(np.diff(tau[: k + 1], axis=0))
-        ripple = float(steps.max()) if k > 0 else 0.0
-        rms = np.sqrt(np.cumsum(tau[: k + 1] * tau[: k + 1], axis=0)[k] / n)
-    share = float(np.sum(saturated[: k + 1])) / n
-    return _violation(ripple, rms.tolist(), share, bounds)
-
-
 _DRIVE = "The bounds of the drive of scenarios.toml's conditions (see its [cost.NAME] table): "
 
 
@@ -411,7 +343,7 @@ def evaluate(
     entry = _registered(name)
     values = entry.resolve(parameters)
     if entry.hard_bounds is not None:
-        violation = _violation_at_breach(result, entry.hard_bounds(**values))
+        violation = violation_at_breach(result, entry.hard_bounds(**values))
         if violation is not None:
             return UNREALIZABLE_COST + violation
     if not result.feasible:
