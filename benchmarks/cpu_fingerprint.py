@@ -12,8 +12,12 @@ without the C compiler) and a short SSO tuning as ``it2rrr tune`` runs it (its i
 population and its costs, its first iteration, its best cost). Beside them: the hashes of
 the math functions on seeded arguments and the machine (:mod:`benchmarks.cpu_probes`).
 
-Two machines (or two dispatch settings, ``GLIBC_TUNABLES`` / ``NPY_DISABLE_CPU_FEATURES``)
-that print the same stage hashes run the same bits; the first stage whose hash differs says
+The compiled code and the desired joint motion go through the vendored libm
+(:mod:`model.portable_math`) and SSO's ``exp`` too, so every stage but :data:`VM_STAGES`
+(CasADi's virtual machine calls glibc's libm through libcasadi) is expected to agree on any
+x86-64 CPU with the same software. Two machines (or two dispatch settings,
+``GLIBC_TUNABLES`` / ``NPY_DISABLE_CPU_FEATURES``) that print the same stage hashes run the
+same bits; the first stage whose hash differs says
 where they part::
 
     nice -n 19 .venv/bin/python benchmarks/cpu_fingerprint.py --json > here.json
@@ -49,6 +53,7 @@ from benchmarks.cpu_probes import (  # noqa: E402
 __all__ = [
     "CONFIGURATIONS",
     "STAGES",
+    "VM_STAGES",
     "array_hash",
     "compare",
     "fingerprint",
@@ -87,6 +92,9 @@ STAGES: tuple[str, ...] = (
     "tune_costs_1",
     "tune_best",
 )
+#: The stages evaluated on CasADi's virtual machine, whose libm calls go to glibc's (through
+#: libcasadi), not to the vendored libm: these may differ between CPU kinds.
+VM_STAGES: tuple[str, ...] = ("vm_periods_10",)
 #: Cost evaluations of the short SSO tuning: its initial population (30 spiders) and its
 #: first iteration (at most 30 moves and 30 broods) fit in 90.
 TUNE_BUDGET = 100

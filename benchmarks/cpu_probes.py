@@ -2,9 +2,11 @@
 
 :func:`array_hash` is the digest every stage of :mod:`benchmarks.cpu_fingerprint` is printed
 as. :func:`probe_values` and :func:`probe_hashes` run the scalar math functions (Python's
-``math``, which calls the C library's ``libm`` as the generated code does) and numpy's
-vectorised ones on seeded arguments, so that two machines whose rollouts part can be told
-apart by their libm or their numpy SIMD loops; :func:`machine_info` describes the CPU, the
+``math``, which calls the C library's ``libm`` as CasADi's virtual machine does), numpy's
+vectorised ones and the vendored libm that the compiled code links
+(:mod:`model.portable_math`) on seeded arguments, so that two machines whose rollouts part
+can be told apart by their libm or their numpy SIMD loops (the ``portable.*`` and
+``sso.exp`` probes must agree everywhere); :func:`machine_info` describes the CPU, the
 flags glibc and numpy dispatch on, glibc, numpy and its SIMD dispatch
 (``numpy.show_runtime``), the C compiler and the dispatch settings of the environment.
 """
@@ -94,9 +96,15 @@ def probe_values(n: int = PROBE_SIZE) -> dict[str, np.ndarray]:
     Returns
     -------
     dict of str to numpy.ndarray, shape (n,)
-        Keyed ``math.NAME`` (one libm call per argument) and ``numpy.NAME`` (numpy's
-        vectorised loop, SIMD-dispatched by CPU).
+        Keyed ``math.NAME`` (one libm call per argument), ``numpy.NAME`` (numpy's
+        vectorised loop, SIMD-dispatched by CPU) and, where a C compiler exists,
+        ``portable.NAME`` (the vendored libm, :mod:`model.portable_math`; not ``sqrt``),
+        and ``sso.exp`` (SSO's exp from IEEE operations alone).
     """
+    from model import portable_math
+    from model.codegen import find_compiler
+    from sso._core import portable_exp
+
     if n < 1:
         raise ValueError(f"the probe needs at least one argument per function, got n = {n}")
     values = {}
@@ -105,6 +113,9 @@ def probe_values(n: int = PROBE_SIZE) -> dict[str, np.ndarray]:
         columns = [a.tolist() for a in args]
         values[f"math.{name}"] = np.array([scalar(*xs) for xs in zip(*columns, strict=True)])
         values[f"numpy.{name}"] = getattr(np, _NUMPY_NAMES.get(name, name))(*args)
+        if find_compiler() is not None and name in portable_math.UNARY + portable_math.BINARY:
+            values[f"portable.{name}"] = portable_math.apply(name, *args)
+    values["sso.exp"] = portable_exp(_probe_arguments(n)["exp"][0])
     return values
 
 

@@ -4,8 +4,16 @@ One generated-code folder (``build/codegen`` by default), one sub-folder per com
 Function, named ``{function name}_{hash}``, holding the generated source, the shared
 library and a ``manifest.json`` (content hash, compiler, flags, CasADi version, and the
 library's size and SHA-256). The hash covers the generated C source, the compiler's
-identity and the flags, so an unchanged Function is never compiled twice and a changed
-one never reuses a stale library.
+identity, the flags and the vendored libm's sources, so an unchanged Function is never
+compiled twice and a changed one never reuses a stale library.
+
+The generated C is compiled with ``-include portable_math.h``: its calls to ``sin``,
+``cos``, ``atan2``, ``acos``, ``tanh``, ``exp``, ... go to a vendored copy of musl's libm
+(:file:`model/portable_math/`, compiled once per process into objects by
+:func:`model.codegen_compiler.portable_math_objects` and linked into every library, its
+symbols hidden), not to glibc's, whose FMA/AVX2 variants, chosen at load time by the CPU,
+differ from its SSE2 ones by an ulp. A library's results are so the same bits on every
+x86-64 CPU (for the default flags, which carry no target instruction set).
 
 The cache is not trusted blindly: a library is ``dlopen``-ed only when its size and
 SHA-256 match its manifest, so a truncated or overwritten file is caught before it can
@@ -45,7 +53,13 @@ from pathlib import Path
 
 import casadi as ca
 
-from model.codegen_compiler import _resolve_flags, find_compiler
+from model.codegen_compiler import (
+    PORTABLE_MATH_HEADER,
+    _resolve_flags,
+    find_compiler,
+    portable_math_digest,
+    portable_math_objects,
+)
 from model.codegen_files import STALE_TEMP_SECONDS as STALE_TEMP_SECONDS
 from model.codegen_files import (
     _atomic_write_text,
@@ -232,8 +246,12 @@ def compile_function(
     # folder shared between machines never hands one CPU's instructions to another.
     # (An unchanged default-flag key keeps the libraries already in the cache valid.)
     target = [native_target] if native_target is not None else []
+    # The vendored libm's sources join it too: an edit there rebuilds every library.
+    math_digest = portable_math_digest()
     key = hashlib.sha256(
-        "\0".join([source, cc_path, cc_version, *flags, *target, ca.__version__]).encode()
+        "\0".join(
+            [source, cc_path, cc_version, *flags, *target, ca.__version__, math_digest]
+        ).encode()
     ).hexdigest()
     name = function.name()
     entry = f"{name}_{key[:16]}"
@@ -283,8 +301,12 @@ def compile_function(
     _atomic_write_text(source_path, source)
     tmp_lib = _temp_path(library)
     try:
-        command = [cc_path, *flags, "-fPIC", "-shared", str(source_path), "-o", str(tmp_lib)]
-        command.append("-lm")
+        try:
+            objects = portable_math_objects(cc_path, cc_version)
+        except RuntimeError as exc:
+            raise CompilerError(str(exc)) from None
+        command = [cc_path, *flags, "-fPIC", "-shared", "-include", str(PORTABLE_MATH_HEADER)]
+        command += [str(source_path), *map(str, objects), "-o", str(tmp_lib), "-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise CompilerError(
@@ -310,6 +332,7 @@ def compile_function(
             "compiler_version": cc_version,
             "flags": [*flags, "-fPIC", "-shared"],
             "native_target": native_target,
+            "portable_math_sha256": math_digest,
             "casadi": ca.__version__,
             "inputs": function.name_in(),
             "outputs": function.name_out(),

@@ -1,12 +1,17 @@
-"""The system C compiler: locating it and resolving ``-march=native`` for it."""
+"""The system C compiler: locating it, resolving ``-march=native``, building the vendored libm."""
 
 from __future__ import annotations
 
+import atexit
 import functools
+import hashlib
 import os
 import shutil
 import subprocess
+import tempfile
+import threading
 import warnings
+from pathlib import Path
 
 
 @functools.cache
@@ -62,3 +67,118 @@ def _resolve_flags(cc_path: str, flags: tuple[str, ...]) -> tuple[tuple[str, ...
         )
         return tuple(f for f in flags if f != "-march=native"), None
     return flags, target
+
+
+#: The vendored copy of musl's libm (:file:`model/portable_math/`, its README says which
+#: commit and what changed) that every compiled library links instead of glibc's libm.
+PORTABLE_MATH_DIR = Path(__file__).resolve().with_name("portable_math")
+#: Force-included before generated C: sends its libm calls to the vendored functions.
+PORTABLE_MATH_HEADER = PORTABLE_MATH_DIR / "portable_math.h"
+# No FMA contraction and no builtin folding (gcc would fold sin(constant) with MPFR, and so
+# correctly rounded, unlike musl at run time), no errno, no target flags: the same
+# instructions for every x86-64 CPU, whatever flags the generated code is compiled with.
+_PORTABLE_MATH_FLAGS = (
+    "-O2",
+    "-std=c99",
+    "-fPIC",
+    "-ffp-contract=off",
+    "-fno-builtin",
+    "-fno-math-errno",
+    "-fvisibility=hidden",
+)
+# The project's own C in that folder (the array entry points of model.portable_math), not musl.
+_OWN_SOURCE_PREFIX = "it2rrr_"
+
+
+def _portable_math_sources() -> list[Path]:
+    return sorted(
+        p for p in PORTABLE_MATH_DIR.glob("*.c") if not p.name.startswith(_OWN_SOURCE_PREFIX)
+    )
+
+
+@functools.cache
+def portable_math_digest() -> str:
+    """SHA-256 (hex) of the vendored libm's C sources and headers and of its build flags.
+
+    It joins the cache key of every compiled library, so an edit there rebuilds them.
+
+    Returns
+    -------
+    str
+        64 hex digits.
+    """
+    digest = hashlib.sha256("\0".join(_PORTABLE_MATH_FLAGS).encode() + b"\0")
+    files = sorted([*PORTABLE_MATH_DIR.glob("*.c"), *PORTABLE_MATH_DIR.glob("*.h")])
+    if not _portable_math_sources() or not PORTABLE_MATH_HEADER.is_file():
+        raise FileNotFoundError(f"the vendored libm is missing from {PORTABLE_MATH_DIR}")
+    for path in files:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+_objects: dict[tuple[str, str, str], list[Path]] = {}
+_objects_lock = threading.Lock()
+
+
+def portable_math_objects(cc_path: str, cc_version: str) -> list[Path]:
+    """The vendored libm compiled into position-independent objects, once per process.
+
+    The objects live in a private temporary folder, removed when the process exits; they
+    are rebuilt when a file of them has gone (a temporary-file cleaner). Not in the codegen
+    cache: compiling the 31 small files takes ~0.65 s, against the seconds of a rollout's
+    own compile, and a cache entry of objects would be one more thing to verify.
+
+    Parameters
+    ----------
+    cc_path, cc_version : str
+        The compiler, as :func:`find_compiler` gives it.
+
+    Returns
+    -------
+    list of pathlib.Path
+        A static archive of the objects (``ar``), else the objects themselves, to be linked
+        into a shared library (all their symbols are hidden). A compiler that exits 0
+        without writing them is left to the library's own checks.
+
+    Raises
+    ------
+    RuntimeError
+        When the compiler rejects the vendored sources (its output is in the message).
+    """
+    key = (cc_path, cc_version, portable_math_digest())
+    with _objects_lock:
+        objects = _objects.get(key)
+        if objects is not None and all(p.is_file() for p in objects):
+            return objects
+        sources = _portable_math_sources()
+        folder = Path(tempfile.mkdtemp(prefix="it2rrr-portable-math-"))
+        atexit.register(shutil.rmtree, folder, True)
+        command = [
+            cc_path,
+            *_PORTABLE_MATH_FLAGS,
+            "-include",
+            str(PORTABLE_MATH_DIR / "musl_names.h"),
+            "-I",
+            str(PORTABLE_MATH_DIR),
+            "-c",
+            *map(str, sources),
+        ]
+        result = subprocess.run(command, capture_output=True, text=True, cwd=folder)
+        if result.returncode != 0:
+            raise RuntimeError(
+                f"{' '.join(command)} failed with status {result.returncode}:\n"
+                f"{result.stderr[-4000:]}"
+            )
+        objects = [folder / f"{source.stem}.o" for source in sources]
+        # As an archive, a library links only the objects it calls (-35 kB for one that
+        # calls none); without ar, or when it fails, the objects themselves.
+        archiver = shutil.which(os.environ.get("AR", "ar"))
+        if archiver is not None:
+            archive = folder / "libit2rrr_math.a"
+            made = subprocess.run(
+                [archiver, "rcs", str(archive), *map(str, objects)], capture_output=True
+            )
+            if made.returncode == 0 and archive.is_file():
+                objects = [archive]
+        _objects[key] = objects
+        return objects

@@ -143,7 +143,9 @@ class ClosedLoopSimulator:
         self.p_desired = p_d
         self.desired = np.hstack([p_d, v_d, a_d])  # (N, 6): [p_d, v_d, a_d]
         self.model_robot = robot if model_robot is None else model_robot
-        self.theta_desired, self.dtheta_desired = desired_joints(self.model_robot, self.t, p_d, v_d)
+        self.theta_desired, self.dtheta_desired = desired_joints(
+            self.model_robot, self.t, p_d, v_d, build_dir=build_dir
+        )
         n_act = self.theta_desired.shape[1]  # the actuated joints
         if disturbance is None:
             self.disturbance = np.zeros((self.n_steps, n_act))
@@ -165,7 +167,9 @@ class ClosedLoopSimulator:
         self._build_dir = build_dir
         self.function = compile_function(rollout, build_dir=build_dir) if compiled else rollout
         self._stopping: ca.Function | None = None  # built on the first call with bounds
-        self._x0 = initial_state(robot, self.settings, np.asarray(trajectory.start), self.noise[0])
+        self._x0 = initial_state(
+            robot, self.settings, np.asarray(trajectory.start), self.noise[0], build_dir=build_dir
+        )
         self.compiled = self.function is not rollout
         # The constant inputs in CasADi's layout ((k, N) column-major is (N, k) row-major),
         # bound once to each evaluation buffer: nothing is tiled or converted per call.

@@ -8,13 +8,25 @@ one line, before any work, and exits with status 2 too.
 
 from __future__ import annotations
 
-import argparse
-import importlib
+import os
+import platform
 import sys
-from collections.abc import Sequence
 
-from reports.files.extras import MissingExtraError, extra_of
-from reports.stages import STAGES
+# Before numpy is imported: the CMA-ES of the cma package multiplies through OpenBLAS, whose
+# kernels (chosen by CPU model) round differently, and takes numpy's exp, whose AVX-512 loop
+# differs from its AVX2 and baseline ones by an ulp; both would make a tuning another one on
+# another x86-64 CPU. One kernel and the baseline loops for every it2rrr process (and the
+# study's workers, which inherit the environment); a value set by the user is kept.
+if platform.machine().lower() in ("x86_64", "amd64") and "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_CORETYPE", "Nehalem")
+    os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V3 X86_V4 AVX512_ICL AVX512_SPR")
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+
+from reports.files.extras import MissingExtraError, extra_of  # noqa: E402
+from reports.stages import STAGES  # noqa: E402
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -21,6 +21,62 @@ BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.intp]
 
 
+# fdlibm's e_exp.c (Sun Microsystems, 1993; musl's exp until 2018, whose constants these are):
+# ln 2 split into a high part with 32 trailing zero bits (k ln2_hi is exact for |k| < 2^20)
+# and the rest, and the Remez coefficients of its rational approximation on [-ln2/2, ln2/2].
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.44269504088896338700e00
+_EXP_P = (
+    1.66666666666666019037e-01,
+    -2.77777777770155933842e-03,
+    6.61375632143793436117e-05,
+    -1.65339022054652515390e-06,
+    4.13813679705723846039e-08,
+)
+_EXP_OVERFLOW = 7.09782712893383973096e02  # above: inf
+_EXP_UNDERFLOW = -7.45133219101941108420e02  # below: 0
+
+
+def portable_exp(x: FloatArray) -> FloatArray:
+    """``exp(x)`` elementwise from IEEE operations alone: the same bits on every CPU.
+
+    fdlibm's algorithm and branches (< 1 ulp): ``x = k ln2 + r`` with ``|r| <= ln2 / 2``, a
+    rational approximation of ``exp(r)``, then ``ldexp(., k)``. Every step is one correctly
+    rounded numpy ``+ - * /``, ``trunc`` or ``ldexp``, which no SIMD level changes, where
+    numpy's own ``exp`` has an AVX-512 loop that differs from its AVX2 one by an ulp on ~4 %
+    of arguments.
+
+    Parameters
+    ----------
+    x : numpy.ndarray of float64
+        Any shape.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        The shape of ``x``; inf above ~709.78, 0 below ~-745.13, NaN where ``x`` is NaN.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    high = (x.view(np.uint64) >> np.uint64(32)).astype(np.int64) & 0x7FFFFFFF  # of |x|
+    with np.errstate(invalid="ignore", over="ignore"):
+        # k = round(x / ln 2) beyond 1.5 ln2, +-1 from 0.5 ln2 on, 0 within (as fdlibm).
+        k = np.trunc(_INV_LN2 * x + np.copysign(0.5, x))
+        k = np.where(high < 0x3FF0A2B2, np.sign(x), k)
+        k = np.where((high > 0x3FD62E42) & (high < 0x7FF00000), k, 0.0)
+        hi = x - k * _LN2_HI
+        lo = k * _LN2_LO
+        r = hi - lo
+        rr = r * r
+        p1, p2, p3, p4, p5 = _EXP_P
+        c = r - rr * (p1 + rr * (p2 + rr * (p3 + rr * (p4 + rr * p5))))
+        y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+        out = np.ldexp(y, k.astype(np.int64))
+    out = np.where(high < 0x3E300000, 1.0 + x, out)  # |x| < 2^-28, +-0 included
+    out = np.where(x > _EXP_OVERFLOW, np.inf, out)
+    return np.where(x < _EXP_UNDERFLOW, 0.0, out)  # NaN stays NaN: every test is False
+
+
 def female_count(n_spiders: int, u: float) -> int:
     """Count the females, eq. (43): ``floor((0.9 - 0.25 u) N)``.
 
@@ -174,7 +230,10 @@ def move(
     """
     n = x.shape[0]
     d2 = squared_distances(u)
-    ef = np.exp(-d2)  # exp(-d_ij^2)
+    # exp(-d_ij^2) from IEEE operations alone: numpy's exp takes another SIMD path on a CPU
+    # with AVX-512 than on one without, an ulp apart on ~4 % of arguments, and the search
+    # amplifies that ulp into another tuning.
+    ef = portable_exp(-d2)
     alpha = draws[:, 1]
     beta = draws[:, 2]
     delta = draws[:, 3]

@@ -54,6 +54,9 @@ def test_the_json_holds_every_stage_probe_and_machine_key(fingerprint_json):
     assert {"math.sin", "math.atan2", "math.acos", "numpy.exp", "numpy.einsum"} <= set(
         data["probes"]
     )
+    # The vendored libm that the compiled code links, and SSO's own exp.
+    assert {"portable.sin", "portable.atan2", "portable.exp", "sso.exp"} <= set(data["probes"])
+    assert data["probes"]["portable.sin"] != data["probes"]["math.sin"]  # not glibc renamed
     machine = data["machine"]
     assert {"fma", "avx2", "avx512f"} <= set(machine["cpu_flags"])
     assert machine["glibc"] and machine["numpy"]["version"] == np.__version__

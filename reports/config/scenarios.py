@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from model import portable_math
 from model.simulation import LoopSettings
 from model.trajectory import WaypointTrajectory
 from reports.config.strict import number as _number
@@ -64,7 +65,9 @@ class Scenario:
         t : numpy.ndarray, shape (n,)
             Times, s.
         """
-        value = self.disturbance_amplitude * np.sin(self.disturbance_frequency * np.asarray(t))
+        value = self.disturbance_amplitude * portable_math.sin(
+            self.disturbance_frequency * np.asarray(t), fallback=np.sin
+        )
         return np.repeat(value[:, None], 3, axis=1)
 
 
