@@ -3,7 +3,11 @@
 Three measurements of one IT2 controller call (K = 101, ``IT2Controller().function``
 compiled by :func:`model.codegen.compile_function`, the C reference
 :mod:`benchmarks.c_reference` built with the same compiler and flags), each by
-:func:`benchmarks.timing.best_of` in this one process:
+:func:`benchmarks.timing.best_of` in this one process. Both are timed the same way: one
+ctypes call of the library's entry point on preallocated NumPy arrays
+(:class:`benchmarks.compiled_call.CompiledCall` for the compiled Function); the Python call
+of the ``casadi.external`` Function, which converts its inputs and outputs (65-90 ns per
+element), is printed beside it:
 
 * per call, over a batch of random inputs on [-1.2, 1.2]^2 (saturated ones included): both
   times and the ratio compiled / C reference (target <= 1.5x), judged on CPU time, which
@@ -13,8 +17,12 @@ compiled by :func:`model.codegen.compile_function`, the C reference
   Karnik-Mendel switch points of ``y_l`` and ``y_r`` at their extreme positions, each timed
   on a batch of identical calls, the grid timed in several passes and each point's least
   CPU time kept (load on the machine comes in bursts); target worst / median <= 1.3x;
+* the same per call over sequences of inputs that move the Karnik-Mendel switch points
+  differently (random, between the extremes in turn and at random, a smooth sweep, one
+  input repeated): the compiled scan's selections are branches, predicted well when the
+  switch points move little from one call to the next (target slowest / fastest <= 1.3x);
 * the operation count of one compiled call (:func:`benchmarks.op_count.operation_counts`):
-  the generated function is straight-line, so it is the worst case and every case.
+  the generated function has no loop and computes every operation on every call.
 """
 
 from __future__ import annotations
@@ -22,13 +30,21 @@ from __future__ import annotations
 import numpy as np
 
 from benchmarks.c_reference import CReference
+from benchmarks.compiled_call import CompiledCall
 from benchmarks.op_count import operation_counts
 from benchmarks.timing import best_of
 from fuzzy import IT2Controller
 from fuzzy.reference import it2_aggregate
 from model.codegen import compile_function
 
-__all__ = ["call_seconds", "switch_points", "grid_inputs", "grid_seconds", "main"]
+__all__ = [
+    "call_seconds",
+    "switch_points",
+    "grid_inputs",
+    "grid_seconds",
+    "sequence_seconds",
+    "main",
+]
 
 #: Target ratios: compiled / C reference per call, and worst / median over the grid.
 TARGET_RATIO = 1.5
@@ -51,18 +67,25 @@ def call_seconds(n: int = N_CALLS, repeat: int = 7) -> dict[str, tuple[float, fl
     Returns
     -------
     dict
-        ``{"casadi": (wall, cpu), "c": (wall, cpu)}`` per call.
+        ``{"casadi": (wall, cpu), "c": (wall, cpu), "casadi_python": (wall, cpu)}`` per
+        call: the compiled map's entry point and the C reference's batch, each one ctypes
+        call on the same preallocated arrays, and the compiled map called as a CasADi
+        Function from Python (with its conversions of the arrays).
     """
     rng = np.random.default_rng(0)
     e, de = rng.uniform(-1.2, 1.2, n), rng.uniform(-1.2, 1.2, n)
-    compiled = compile_function(IT2Controller().function.map(n))
-    reference, out = CReference(), np.empty((3, n))
+    mapped = IT2Controller().function.map(n)
+    compiled, direct = compile_function(mapped), CompiledCall(mapped)
+    reference, out, out_casadi = CReference(), np.empty((3, n)), np.empty((3, n))
+    direct.bind([e, de], list(out_casadi))
     args = (e[None, :], de[None, :])
-    compiled(*args)  # first call: loads the library
+    compiled(*args)  # first calls: load the libraries
+    direct()
     reference.batch(e, de, out)
     times = {
-        "casadi": best_of(lambda: compiled(*args), repeat),
+        "casadi": best_of(direct, repeat),
         "c": best_of(lambda: reference.batch(e, de, out), repeat),
+        "casadi_python": best_of(lambda: compiled(*args), repeat),
     }
     return {name: (wall / n, cpu / n) for name, (wall, cpu) in times.items()}
 
@@ -130,31 +153,93 @@ def grid_seconds(e: np.ndarray, de: np.ndarray) -> dict[str, np.ndarray]:
     dict
         ``{"casadi": (n,), "c": (n,)}``.
     """
-    compiled = compile_function(IT2Controller().function.map(N_SAME))
-    reference, out = CReference(), np.empty((3, N_SAME))
+    compiled = CompiledCall(IT2Controller().function.map(N_SAME))
+    reference, out, out_casadi = CReference(), np.empty((3, N_SAME)), np.empty((3, N_SAME))
+    a, b = np.empty(N_SAME), np.empty(N_SAME)
+    compiled.bind([a, b], list(out_casadi))
     best = {"casadi": np.full(e.size, np.inf), "c": np.full(e.size, np.inf)}
     rng = np.random.default_rng(0)
     for _ in range(N_PASSES):
         for i in rng.permutation(e.size):  # a burst of load hits other points each pass
-            a, b = np.full(N_SAME, e[i]), np.full(N_SAME, de[i])
-            compiled(a[None, :], b[None, :])
-            _, cpu = best_of(lambda a=a, b=b: compiled(a[None, :], b[None, :]), 3)
+            a[:], b[:] = e[i], de[i]
+            compiled()
+            _, cpu = best_of(compiled, 3)
             best["casadi"][i] = min(best["casadi"][i], cpu / N_SAME)
-            _, cpu = best_of(lambda a=a, b=b: reference.batch(a, b, out), 3)
+            _, cpu = best_of(lambda: reference.batch(a, b, out), 3)
             best["c"][i] = min(best["c"][i], cpu / N_SAME)
     return best
+
+
+def sequence_seconds(n: int = N_CALLS, repeat: int = 7) -> dict[str, tuple[float, float]]:
+    """CPU time per call, s, over input sequences that move the switch points differently.
+
+    Parameters
+    ----------
+    n : int
+        Calls per sequence.
+    repeat : int
+        Timed batches per sequence and implementation; the least is kept.
+
+    Returns
+    -------
+    dict
+        ``{sequence: (casadi, c)}`` for ``random`` (uniform on [-1.2, 1.2]^2),
+        ``extremes in turn`` and ``extremes at random`` (the inputs of the fine grid that
+        put ``y_l``'s switch point first and last), ``smooth sweep`` (a slow Lissajous
+        curve over [-1.1, 1.1]^2) and ``repeated`` (one input).
+    """
+    rng = np.random.default_rng(0)
+    fine = np.linspace(-1.0, 1.0, 101)
+    fe, fde = (a.ravel() for a in np.meshgrid(fine, fine))
+    k_l, _ = switch_points(fe, fde)
+    first, last = np.argmin(k_l), np.argmax(k_l)
+
+    def extremes(pick_first: np.ndarray) -> np.ndarray:
+        return np.stack([np.where(pick_first, fe[first], fe[last]),
+                         np.where(pick_first, fde[first], fde[last])])  # fmt: skip
+
+    sequences = {
+        "random": rng.uniform(-1.2, 1.2, (2, n)),
+        "extremes in turn": extremes(np.arange(n) % 2 == 0),
+        "extremes at random": extremes(rng.random(n) < 0.5),
+        "smooth sweep": 1.1
+        * np.stack(
+            [np.sin(np.linspace(0.0, 40.0, n)), np.cos(np.linspace(0.0, 57.0, n))]
+        ),  # fmt: skip
+        "repeated": np.tile([[0.3], [-0.2]], (1, n)),
+    }
+    compiled = CompiledCall(IT2Controller().function.map(n))
+    reference, out, out_casadi = CReference(), np.empty((3, n)), np.empty((3, n))
+    times = {}
+    for name, (e, de) in sequences.items():
+        e, de = np.ascontiguousarray(e), np.ascontiguousarray(de)
+        compiled.bind([e, de], list(out_casadi))
+        compiled()
+        reference.batch(e, de, out)
+        _, cpu = best_of(compiled, repeat)
+        _, cpu_c = best_of(lambda e=e, de=de: reference.batch(e, de, out), repeat)
+        times[name] = (cpu / n, cpu_c / n)
+    return times
 
 
 def main() -> None:
     """Print the per-call comparison, the worst case over the grid and the operation count."""
     times = call_seconds()
     (cw, cc), (rw, rc) = times["casadi"], times["c"]
+    pw, pc = times["casadi_python"]
     ratio = cc / rc
-    print(f"per call over {N_CALLS:,} random inputs on [-1.2, 1.2]^2, best of 7 (CPU; wall):")
+    print(
+        f"per call over {N_CALLS:,} random inputs on [-1.2, 1.2]^2, best of 7 (CPU; wall), "
+        "each one ctypes call on preallocated arrays:"
+    )
     print(
         f"  IT2 call: CasADi compiled vs C reference: {cc * 1e9:.0f} ns ({cw * 1e9:.0f}) vs "
         f"{rc * 1e9:.0f} ns ({rw * 1e9:.0f}): {ratio:.2f}x, target <= {TARGET_RATIO}x "
         f"({'met' if ratio <= TARGET_RATIO else 'MISSED'}; wall ratio {cw / rw:.2f}x)"
+    )
+    print(
+        f"  the same compiled map called as a CasADi Function from Python: {pc * 1e9:.0f} ns "
+        f"({pw * 1e9:.0f}), {pc / rc:.2f}x the C reference (its array conversions included)"
     )
 
     e, de = grid_inputs()
@@ -176,11 +261,25 @@ def main() -> None:
             f"target <= {TARGET_WORST}x ({'met' if spread <= TARGET_WORST else 'MISSED'})"
         )
 
+    sequences = sequence_seconds()
+    print(f"per call over sequences of {N_CALLS:,} inputs, CPU time, best of 7:")
+    for name, (ours, theirs) in sequences.items():
+        print(
+            f"  {name:<19} CasADi compiled {ours * 1e9:5.0f} ns, C reference "
+            f"{theirs * 1e9:5.0f} ns: {ours / theirs:.2f}x"
+        )
+    ours = [t for t, _ in sequences.values()]
+    spread = max(ours) / min(ours)
+    print(
+        f"  CasADi compiled slowest / fastest sequence {spread:.2f}x, target <= {TARGET_WORST}x "
+        f"({'met' if spread <= TARGET_WORST else 'MISSED'})"
+    )
+
     counts = operation_counts(IT2Controller().function)
     print(
-        f"operations of one compiled IT2 call (straight-line: the worst case is every case): "
+        f"operations of one compiled IT2 call (the same for every input): "
         f"{counts['total']} = {counts['arithmetic']} arithmetic + {counts['comparison']} "
-        f"comparisons + {counts['selection']} selections (compare-and-mask)"
+        f"comparisons + {counts['selection']} selections"
         + (f" + {counts['other']} other" if counts["other"] else "")
     )
 

@@ -1,7 +1,8 @@
 """The rollout kernel against its targets: every figure with its ratio, measured in one run.
 
 Rows (2-core machine): the compiled FLC calls (K = 101), the IT2 call against the hand-written
-C reference (CPU time per call, :mod:`benchmarks.bench_c_reference`), one IT2 rollout with its
+C reference (CPU time per call, both called directly on preallocated arrays,
+:mod:`benchmarks.bench_c_reference`), one IT2 rollout with its
 metrics on one core, a batch of 30 IT2 rollouts on 2 cores and its parallel efficiency, one IT2 SSO
 tuning with the paper's budget (30 spiders x 30 iterations), and the ratios against a
 vectorised NumPy batch of the same loop (``benchmarks/bench_numpy_batch.py``) and against the
@@ -55,7 +56,7 @@ def main() -> None:
          "us", 0.5, True)  # fmt: skip
     calls = call_seconds()
     (_, casadi), (_, c_ref) = calls["casadi"], calls["c"]  # CPU time, as the rows above
-    _row(f"IT2 call: CasADi compiled vs C reference ({casadi * 1e9:.0f} vs {c_ref * 1e9:.0f} ns)",
+    _row(f"IT2 call, direct: compiled vs C reference ({casadi * 1e9:.0f} vs {c_ref * 1e9:.0f} ns)",
          casadi / c_ref, "x", 1.5, True)  # fmt: skip
 
     sim = make_simulator("it2", case)

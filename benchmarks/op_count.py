@@ -3,7 +3,7 @@
 :func:`fuzzy.export.operation_count` counts one call's instructions by operation (the
 generated code of an SX Function is straight-line: every call executes every one, so the
 count is the worst case and every case); this groups them into arithmetic, comparisons and
-compare-and-mask selections for the benchmark's report.
+selections (``if_else``) for the benchmark's report.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from fuzzy.export import operation_count
 __all__ = ["KINDS", "operation_counts"]
 
 #: CasADi operations by kind (``fuzzy.export.operation_count``'s names): floating-point
-#: arithmetic, comparisons, selections (masks); any other operation counts as ``other``.
+#: arithmetic, comparisons, selections (``if_else``); any other operation counts as ``other``.
 KINDS: dict[str, tuple[str, ...]] = {
     "arithmetic": ("add", "sub", "mul", "div", "neg", "fabs", "sq", "sqrt", "fmin", "fmax",
                    "fmod", "pow", "sin", "cos", "twice"),

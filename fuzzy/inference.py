@@ -23,8 +23,11 @@ literal form of :mod:`fuzzy.reference` in ``tests/test_fuzzy_inference.py``):
   and ``u(0, 0) = 0`` hold bit for bit for antisymmetric sets and rule tables.
 * Karnik-Mendel on K points: ``y_l = min_k y_l(k)``, ``y_r = max_k y_r(k)`` over the
   switch points ``k`` of the paper's eq. (38)-(41), found by a division-free scan
-  (compare ``y_k D < N`` instead of fractions) and one division per endpoint
-  (:func:`km_closed_form`); agrees with the literal form to rounding (1e-15).
+  (compare ``y_k D < N`` instead of fractions, against the best sums so far, each
+  increment selected by the comparison) and one division per endpoint
+  (:func:`km_closed_form`); agrees with the literal form to rounding (1e-15). gcc compiles
+  the selections to branches, predicted well (each scan's tests are true up to its
+  switch point, false after it).
 """
 
 from __future__ import annotations

@@ -10,19 +10,6 @@ import numpy as np
 from fuzzy.sx_primitives import _tree
 
 
-def _prefix(items: Sequence[ca.SX]) -> list[ca.SX]:
-    """Running sums ``s[k] = items[0] + ... + items[k]``, accumulated left to right."""
-    out = [items[0]]
-    for item in items[1:]:
-        out.append(out[-1] + item)
-    return out
-
-
-def _suffix(items: Sequence[ca.SX]) -> list[ca.SX]:
-    """Running sums ``s[k] = items[k] + ... + items[-1]``, accumulated right to left."""
-    return _prefix(items[::-1])[::-1]
-
-
 def _mirror_sum(items: Sequence[ca.SX]) -> ca.SX:
     """Sum, pairing ``items[k]`` with ``items[K-1-k]`` first.
 
@@ -39,21 +26,29 @@ def _mirror_sum(items: Sequence[ca.SX]) -> ca.SX:
 def _km_scan(y, d, yd, num, den, rightward_max: bool) -> ca.SX:
     """One Karnik-Mendel endpoint by a division-free scan of the switch points.
 
-    ``num / den`` is the candidate with only point 0 (of this scan order) switched; each
-    step switches one more point, adding ``yd[k] = y_k d_k`` and ``d[k]``. Candidate k
-    improves on candidate k - 1 exactly when ``y_k`` lies on the improving side of it,
-    tested without dividing (``den > 0``) as ``y_k den < num`` (``>`` for the maximum);
-    those steps form a prefix (see :func:`km_closed_form`), so the optimum's sums are the
-    first sums plus the masked increments, and one division gives the endpoint.
+    ``num / den`` is the candidate with only point 0 (of this scan order) switched. Step k
+    tests whether switching point k as well improves on the best candidate so far,
+    ``y_k den < num`` (``>`` for the maximum; ``den > 0``, so no division), and if so adds
+    ``yd[k] = y_k d_k`` to ``num`` and ``d[k]`` to ``den``, each increment selected by the
+    test, ``if_else(test, x, 0)``; one division gives the endpoint. gcc -O3 compiles each
+    selection to a conditional branch, which the CPU predicts well (the tests are true up
+    to the switch point and false after it: a misprediction or two per scan, at the switch
+    point) and which takes the comparison off the dependency chain from one step to the
+    next. A product by the 0/1 test gives the same outputs with the comparison on the chain:
+    IT2 call 531 -> 460 ns on random inputs, 415 ns on repeated ones (2-core AMD EPYC).
+
+    The improving steps form a prefix (see :func:`km_closed_form`): while they last, the
+    best sums are the running sums, and after the first failure the best sums stay frozen
+    and the test stays false (the later points lie further out). So testing against the
+    best sums takes the same decisions, bit for bit, as testing against every switch
+    point's running sums, with two additions per step fewer.
     """
-    sel_num, sel_den = [num], [den]
     for k in range(1, len(y) - 1):
         p = float(y[k]) * den
         better = num < p if rightward_max else p < num
-        sel_num.append(better * yd[k])  # exact: 1 * x = x, 0 * x = 0 (finite x)
-        sel_den.append(better * d[k])
-        num, den = num + yd[k], den + d[k]
-    return _prefix(sel_num)[-1] / _prefix(sel_den)[-1]
+        num = num + ca.if_else(better, yd[k], 0.0)
+        den = den + ca.if_else(better, d[k], 0.0)
+    return num / den
 
 
 def km_closed_form(
@@ -76,6 +71,15 @@ def km_closed_form(
     is the same scan from the right end. Comparisons use the rounded sums, so at a tie
     (``y_k`` equal to the candidate to rounding) the scan may stop one switch point early
     or late; the two candidates then differ by rounding only (about 1e-16 for K = 101).
+
+    The prefix also holds for the rounded sums: if ``fl(y_k D) >= N`` then, with
+    ``N' = fl(N + fl(y_k d))`` and ``D' = fl(D + d) > 0``, ``y_{k+1} D' - N'`` is at least
+    ``(y_{k+1} - y_k) D'`` less a few rounding errors of size ``eps D'``, so positive for
+    any grid spacing above ``1e-14`` (whatever the sign of ``d``). Each step therefore
+    tests against the best sums so far, which are the running sums until the first
+    failure and frozen after it (where the test stays false, ``fl(y_k D)`` growing with
+    ``y_k``): the same decisions and the same sums as accumulating every switch point's
+    running sums beside masked increments, with 6 operations per step instead of 8.
 
     Parameters
     ----------

@@ -112,3 +112,19 @@ def test_nan_in_nan_out_and_infinities_saturate(reference):
 def test_rejects_settings_it_is_not_compiled_for():
     with pytest.raises(ValueError, match="compiled for 7 sets and K = 101"):
         CReference(IT2Controller(n_points=51))
+
+
+def test_same_bits_as_the_compiled_controller_on_1e5_inputs(reference, compiled):
+    # The C keeps every switch point's running sums beside the best ones and tests against
+    # them; the graph tests against the best sums. Same decisions, same sums: same bits,
+    # on the fine grid of [-1, 1]^2 (every switch point of both ends) and seeded inputs on
+    # [-1.25, 1.25]^2.
+    fine = np.linspace(-1.0, 1.0, 101)
+    ge, gde = (a.ravel() for a in np.meshgrid(fine, fine))
+    rng = np.random.default_rng(11)
+    e = np.concatenate([ge, rng.uniform(-1.25, 1.25, 100_000 - ge.size)])
+    de = np.concatenate([gde, rng.uniform(-1.25, 1.25, 100_000 - ge.size)])
+    ours = np.stack(reference(e, de))
+    theirs = _compiled_outputs(compiled, e, de)
+    assert np.array_equal(ours.view(np.uint64), theirs.view(np.uint64))
+    assert not np.isnan(ours).any()

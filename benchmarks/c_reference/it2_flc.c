@@ -10,6 +10,10 @@
  *   output points as max over labels of min(strength, grade); exact Karnik-Mendel over
  *   every switch point by the division-free scan of fuzzy/type_reduction.py
  *   (km_closed_form), with its summation order; u = the midpoint; NaN in, NaN out.
+ *   The scan keeps each switch point's running sums beside the best ones and tests
+ *   against the running sums (four independent chains per end, which a C loop runs
+ *   fastest); the graph tests against the best sums (two chains, fewer operations). The
+ *   improving steps form a prefix, so both take the same decisions and the same sums.
  *
  * Written for a vectoriser: the loops over the sets, the rules' firing and the K points run
  * over contiguous arrays with no branch in their bodies (MIN/MAX are the compare-and-select
