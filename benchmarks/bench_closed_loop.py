@@ -47,7 +47,7 @@ def main() -> None:
         build = time.perf_counter() - start
         print(f"{kind}: build + compile (or cache hit) {build:.1f} s, {sim.n_steps} steps")
         single, _ = best_of(lambda sim=sim: sim.simulate(GAINS), 10)
-        slot = sim._checkout_slot()  # the compiled call alone, no Python around it
+        slot = sim._checkout_slot(sim.function)  # the compiled call alone, no Python around it
         slot.gains[:] = GAINS
         call, _ = best_of(slot.evaluate, 10)
         sim._release_slot(slot)

@@ -25,7 +25,7 @@ ROUNDS = 5
 
 
 def _call(sim, gains):
-    slot = sim._checkout_slot()
+    slot = sim._checkout_slot(sim.function)
     slot.gains[:] = gains
     return slot
 
