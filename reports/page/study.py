@@ -211,8 +211,10 @@ def _published_html(summary: dict[str, Any]) -> str:
             + (
                 "."
                 if check["identical"] == check["checked"]
-                else " (single runs of the chaotic tuned loops may differ in their last digits "
-                "between CPU kinds: the verdicts rest on the seeds, not on one run's digits): "
+                else " (the compiled loops give the same bits on every x86-64 CPU with the "
+                "same package versions, so a difference says that the code, a version or the "
+                "architecture differs; the verdicts rest on the seeds, not on one run's "
+                "digits): "
                 + "; ".join(
                     f"{H.esc(t['file_name'])}: {H.esc(str(t['difference']))}"
                     for t in check["tasks"]
