@@ -51,6 +51,12 @@ is actuated: ``force_limit`` (N), ``viscous`` (N s/m), ``coulomb`` (N), ``coulom
 (m/s), ``scale_resolution`` (m per count). A drive for a joint type nothing actuates is
 refused.
 
+``[gains]`` (optional): the search box of every actuated joint's PD-like controller
+(:mod:`reports.control.laws`), ``p = [min, max]``, ``d = [min, max]``, ``o = [min, max]``, the
+boxes of ``K_p``, ``K_d`` and ``K_o`` (finite, not negative, ``min < max``): in 1/rad, s/rad
+and N m when the actuated joints are R joints, in 1/m, s/m and N when they are P joints (a
+robot actuating both kinds has no single box and is refused a ``[gains]`` table).
+
 Mobility: ``M = 3 (n - 1) - 2 j`` (Grübler-Kutzbach, planar) with ``n`` the bodies (base,
 links, the platform) and ``j`` the one-DOF joints, where the point end effector is one joint
 shared by the legs (``k`` legs meeting count ``k - 1``); ``M`` must equal the end effector's
@@ -69,6 +75,7 @@ from typing import Any
 # The parts of a description, defined there and importable from here as before.
 from model.description_types import (
     COORDINATES,
+    GainBox,
     Joint,
     Leg,
     Link,
@@ -86,6 +93,7 @@ __all__ = [
     "COORDINATES",
     "FORMAT",
     "ROBOTS_FOLDER",
+    "GainBox",
     "Joint",
     "Leg",
     "Link",

@@ -9,6 +9,7 @@ indices from 1 (``leg[2].link[1].com``). The reach is checked by :mod:`model.des
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from pathlib import Path
@@ -17,6 +18,7 @@ from typing import Any
 from model.description import (
     COORDINATES,
     FORMAT,
+    GainBox,
     Joint,
     Leg,
     Link,
@@ -71,6 +73,8 @@ FIELDS: dict[str, dict[str, tuple[Any, str, str]]] = {
     "drive.P": {"force_limit": ("real", "N", "+"), "viscous": ("real", "N s/m", "0+"),
                 "coulomb": ("real", "N", "0+"), "coulomb_velocity": ("real", "m/s", "+"),
                 "scale_resolution": ("real", "m per count", "+")},
+    "gains": {"p": ("interval", "1/rad or 1/m", "0+"), "d": ("interval", "s/rad or s/m", "0+"),
+              "o": ("interval", "N m or N", "0+")},
 }  # fmt: skip
 
 
@@ -242,11 +246,12 @@ def read_description(data: dict[str, Any], where: str) -> RobotDescription:
     if not platform and "platform" in data:
         raise _refuse(where, "platform", 'only a robot with end_effector = "platform" has one')
     required = {"robot", "leg", "workspace", "trajectory", "drive", *(["platform"] * platform)}
-    missing, unknown = sorted(required - set(data)), sorted(set(data) - required - {"payload"})
+    optional = {"payload", "gains"}
+    missing, unknown = sorted(required - set(data)), sorted(set(data) - required - optional)
     if missing:
         raise _refuse(where, missing[0], "missing key")
     if unknown:
-        known = ", ".join(sorted(required | {"payload"}))
+        known = ", ".join(sorted(required | optional))
         raise _refuse(where, unknown[0], f"unknown key (known here: {known})")
     drive = _value(_TABLE, data["drive"], where, "drive")
     unknown = sorted(set(drive) - {"R", "P"})
@@ -284,7 +289,21 @@ def read_description(data: dict[str, Any], where: str) -> RobotDescription:
     )
     _check_mechanism(description)
     _check_reach(description)
+    if "gains" in data:
+        description = dataclasses.replace(description, gain_box=_gain_box(data, description))
     return description
+
+
+def _gain_box(data: dict[str, Any], robot: RobotDescription) -> GainBox:
+    """The ``[gains]`` table: one box per gain kind, in the units of the actuated joints."""
+    where = robot.source
+    kinds = sorted({j.joint_type for leg in robot.legs for j in leg.joints if j.actuated})
+    if len(kinds) != 1:
+        raise _refuse(
+            where, "gains", f"actuated joints of types {', '.join(kinds)}: one box per gain "
+            "kind mixes their units (1/rad and 1/m), so such a robot has no [gains] table",
+        )  # fmt: skip
+    return GainBox(**_read(data["gains"], where, "gains", "gains"), joint_type=kinds[0])
 
 
 def _check_mechanism(robot: RobotDescription) -> None:

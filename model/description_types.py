@@ -3,10 +3,11 @@
 A :class:`RobotDescription` is the robot: its end effector (:data:`COORDINATES`), its legs
 (:class:`Leg`, each :class:`Joint` and :class:`Link` from the base), the :class:`Platform`
 and :class:`Payload`, the :class:`Workspace` box, the :class:`Trajectory` of its task and the
-drives of its actuated joints (:class:`RevoluteDrive`, :class:`PrismaticDrive`), all in SI
-units; its properties give the degrees of freedom, the Grübler-Kutzbach mobility and the
-redundancy. :func:`model.description.load_robot` reads them from a TOML file; the format, and
-how each number is measured, is the docstring of :mod:`model.description`.
+drives of its actuated joints (:class:`RevoluteDrive`, :class:`PrismaticDrive`) and the search
+box of their controllers' gains (:class:`GainBox`), all in SI units; its properties give the
+degrees of freedom, the Grübler-Kutzbach mobility and the redundancy.
+:func:`model.description.load_robot` reads them from a TOML file; the format, and how each
+number is measured, is the docstring of :mod:`model.description`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 
 __all__ = [
     "COORDINATES",
+    "GainBox",
     "Joint",
     "Leg",
     "Link",
@@ -218,6 +220,36 @@ class PrismaticDrive:
 
 
 @dataclass(frozen=True)
+class GainBox:
+    """The search box of every actuated joint's PD-like controller, per gain kind.
+
+    The same for every actuated joint (they share one joint type, :attr:`joint_type`); the
+    tuning searches each joint's ``K_p``, ``K_d`` and ``K_o`` in ``p``, ``d`` and ``o``
+    (:func:`reports.control.registry.search_bounds`).
+
+    Attributes
+    ----------
+    p, d, o : tuple of float
+        ``(min, max)`` of ``K_p``, ``K_d`` and ``K_o``: for R joints in 1/rad, s/rad and
+        N m, for P joints in 1/m, s/m and N (:attr:`units`).
+    joint_type : str
+        ``"R"`` or ``"P"``: the type of every actuated joint, which gives the units.
+    """
+
+    p: Interval
+    d: Interval
+    o: Interval
+    joint_type: str
+
+    @property
+    def units(self) -> dict[str, str]:
+        """The unit of each gain kind, ``{"p": ..., "d": ..., "o": ...}``."""
+        if self.joint_type == "P":
+            return {"p": "1/m", "d": "s/m", "o": "N"}
+        return {"p": "1/rad", "d": "s/rad", "o": "N m"}
+
+
+@dataclass(frozen=True)
 class RobotDescription:
     """A planar parallel robot, as read and checked from its description.
 
@@ -243,6 +275,8 @@ class RobotDescription:
         The drive of each actuated joint type (None where no joint of that type is actuated).
     source : str
         The file (or label) it was read from.
+    gain_box : GainBox or None
+        The search box of the joints' controller gains (None if the file gives none).
     """
 
     name: str
@@ -257,6 +291,7 @@ class RobotDescription:
     revolute_drive: RevoluteDrive | None
     prismatic_drive: PrismaticDrive | None
     source: str
+    gain_box: GainBox | None = None
 
     @property
     def coordinates(self) -> tuple[str, ...]:

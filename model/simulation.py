@@ -124,7 +124,7 @@ class ClosedLoopSimulator:
         gains_check: Callable[[np.ndarray], object] | None = None,
         model_robot=None,
     ) -> None:
-        _check_law(control_law)
+        _check_law(control_law, robot)
         self.gains_check = gains_check
         self.robot = robot
         self.control_law = control_law

@@ -173,10 +173,11 @@ $(REPORT_CROSSCHECK): $(STAGE_DEPS_crosscheck) | $(STAMP)
 	$(IT2RRR) crosscheck --out $@
 
 # Every described robot (model/robots/*.toml): facts, singularity margin maps, the Pinocchio
-# check (ran: false without pin). A few seconds, so QUICK=1 runs it in full.
+# check (ran: false without pin), and T1, IT2 and the PD tuned by CMA-ES on each robot but the
+# paper's (about 90 s at 1,000 evaluations; QUICK=1 tunes on the quick budget).
 REPORT_ROBOTS := $(BUILD)/robots.json
 $(REPORT_ROBOTS): $(STAGE_DEPS_robots) $(wildcard model/robots/*.toml) | $(STAMP)
-	$(IT2RRR) robots --out $@
+	$(IT2RRR) robots --out $@ $(TUNE_FLAGS)
 
 $(REPORT_MANIFEST): $(REPORT_SIMS) $(REPORT_TUNES) $(STAGE_DEPS_figures) | $(STAMP)
 	$(IT2RRR) figures --build $(BUILD)

@@ -351,6 +351,7 @@ def test_a_point_on_a_prismatic_leg_is_not_implemented():
             "coulomb_velocity": 1e-3,
             "scale_resolution": 1e-6,
         }
+        data.pop("gains")  # one box per gain kind cannot hold both R and P units
 
     with pytest.raises(NotImplementedError, match=r"leg\[2\] is RPR: RobotModel models a point"):
         _planted("five_bar", change)

@@ -51,6 +51,7 @@ def _base_driven_rpr(data: dict) -> None:
     data["leg"][0]["joint"][1]["actuated"] = False
     data["drive"]["R"] = {"torque_limit": 1.3, "viscous": 0.001, "coulomb": 0.05,
                           "coulomb_velocity": 0.01, "encoder_counts": 4096}  # fmt: skip
+    data.pop("gains")  # one box per gain kind cannot hold both R and P units
 
 
 def _fourth_leg(data: dict) -> None:

@@ -209,7 +209,7 @@ def test_the_stage_writes_its_record_and_figures_and_the_page_shows_them(tmp_pat
     from reports.page.sections import robots_html
 
     out = tmp_path / "build" / "robots.json"
-    argv = ["robots", "--out", str(out), "--states", "2", "--grid", "7"]
+    argv = ["robots", "--out", str(out), "--states", "2", "--grid", "7", "--no-tuning"]
     assert main([*argv, "--robot", "five_bar", "--robot", "3rrr_platform"]) == 0
     printed = capsys.readouterr().out
     assert printed.startswith("robots: five_bar, 3rrr_platform: ") and " s\n" in printed
@@ -221,7 +221,8 @@ def test_the_stage_writes_its_record_and_figures_and_the_page_shows_them(tmp_pat
     assert "id='table-robots'" in html
     for name in ("five_bar", "3rrr_platform"):
         assert f"id='fig-robots_{name}'" in html and f"<td>{name}</td>" in html
-    assert "Not in this build: tuning T1, IT2 and the PD" in html
+    assert "were not tuned on these robots (ran: false: --no-tuning)" in html
+    assert record["tuning"] == {**record["tuning"], "ran": False, "rows": []}
     assert "it2rrr robots" in robots_html(tmp_path / "elsewhere")  # no record: says how
 
 

@@ -444,3 +444,76 @@ def test_a_perturbed_robot_file_loads_or_is_refused_naming_it(data):
 def test_the_toml_writer_round_trips_a_robot():
     for name in FOUR:
         assert tomllib.loads("\n".join(_toml(_raw(name)))) == _raw(name)
+
+
+# --- the search box of the joints' gains ([gains]) ------------------------------------------
+
+
+def test_every_robot_has_a_gain_box_in_its_actuators_units():
+    for name in FOUR:
+        robot = load_robot(name)
+        box = robot.gain_box
+        assert box is not None, name
+        kinds = {j.joint_type for leg in robot.legs for j in leg.joints if j.actuated}
+        assert {box.joint_type} == kinds
+        for low, high in (box.p, box.d, box.o):
+            assert 0.0 <= low < high < math.inf
+        expected = ("1/m", "s/m", "N") if box.joint_type == "P" else ("1/rad", "s/rad", "N m")
+        assert tuple(box.units.values()) == expected
+
+
+def test_the_paper_robots_gain_box_is_the_scenario_files_table_2():
+    from reports.config.scenarios import load_config
+
+    _, tuning = load_config()
+    box = load_robot("paper_3rrr").gain_box
+    assert box.p == box.d == box.o == tuning.bounds == (0.01, 50.0)
+
+
+def test_a_drive_limited_gain_box_stops_at_the_drives_limit():
+    for name in ("five_bar", "3rrr_platform"):
+        robot = load_robot(name)
+        assert robot.gain_box.o[1] == robot.revolute_drive.torque_limit
+    rpr = load_robot("3rpr")
+    assert rpr.gain_box.o[1] == rpr.prismatic_drive.force_limit
+
+
+@pytest.mark.parametrize(
+    "gains, fragments",
+    [
+        ({"p": [0.01, 50.0], "d": [0.01, 50.0], "o": [0.01, 1.3], "q": [0.0, 1.0]},
+         ("gains.q", "unknown key", "known here: d, o, p")),
+        ({"p": [0.01, 50.0], "d": [0.01, 50.0]}, ("gains.o", "missing key")),
+        ({"p": [0.01, math.nan], "d": [0.01, 50.0], "o": [0.01, 1.3]},
+         ("gains.p[2]", "must be finite")),
+        ({"p": [0.01, 50.0], "d": [-math.inf, 50.0], "o": [0.01, 1.3]},
+         ("gains.d[1]", "must be finite")),
+        ({"p": [0.01, 50.0], "d": [0.01, 50.0], "o": [1.3, 0.01]},
+         ("gains.o", "min < max")),
+        ({"p": [5.0, 5.0], "d": [0.01, 50.0], "o": [0.01, 1.3]}, ("gains.p", "min < max")),
+        ({"p": [-1.0, 50.0], "d": [0.01, 50.0], "o": [0.01, 1.3]},
+         ("gains.p[1]", "not negative")),
+        ({"p": [0.01, 50.0, 60.0], "d": [0.01, 50.0], "o": [0.01, 1.3]},
+         ("gains.p", "two numbers")),
+        ({"p": "wide", "d": [0.01, 50.0], "o": [0.01, 1.3]}, ("gains.p", "two numbers")),
+        ([1, 2], ("gains", "must be a table")),
+    ],
+)  # fmt: skip
+def test_a_bad_gain_box_is_refused_naming_the_key(gains, fragments):
+    data = _raw("five_bar")
+    data["gains"] = gains
+    _refused(data, *fragments)
+
+
+def test_a_robot_without_a_gain_box_loads_without_one():
+    data = _raw("five_bar")
+    del data["gains"]
+    assert description_from_mapping(data, WHERE).gain_box is None
+
+
+def test_a_gain_box_for_mixed_actuators_is_refused():
+    data = _raw("3rpr")
+    data["leg"][0]["joint"][0]["actuated"] = True  # the trunnion R joint too: 4 actuators
+    data["leg"][0]["joint"][1]["actuated"] = False  # and not its screw: R and P actuated
+    data["drive"]["R"] = _raw("five_bar")["drive"]["R"]
+    _refused(data, "gains", "types P, R", "mixes their units")

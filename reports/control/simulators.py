@@ -1,7 +1,9 @@
 """Closed-loop simulators of the registered controllers (or of any law) on a scenario.
 
 ``model`` knows nothing of fuzzy logic and ``fuzzy`` nothing of the robot; this module and
-:mod:`reports.control.registry` join them.
+:mod:`reports.control.registry` join them. The robot is the paper's by default; any described
+robot's model (:func:`reports.control.robots.robot_setup`) gets a law of one joint controller
+per actuated joint.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from model import Robot3RRR
+from model.closed_loop import actuated_size
 from model.conditions import PlantCondition
 from model.simulation import ClosedLoopSimulator
 from reports.config.scenarios import Scenario
@@ -39,8 +42,9 @@ def make_simulator(
         A key of :data:`reports.control.registry.CONTROLLERS`.
     scenario : Scenario
         Trajectory, disturbance and loop settings.
-    robot : Robot3RRR, optional
-        Default: the documented default robot.
+    robot : Robot3RRR or a described robot's model, optional
+        Default: the documented default robot. Another model (``robot_setup(name).model``)
+        gets the law of its actuated joints, ``spec.law(n_joints)``.
     duration : float, optional
         Simulate only the first ``duration`` seconds (default: the whole trajectory).
     compiled : bool
@@ -53,7 +57,7 @@ def make_simulator(
     """
     spec = controller(kind)
     if law is None:
-        law = spec.law()
+        law = spec.law() if robot is None else spec.law(n_joints=actuated_size(robot))
     return scenario_simulator(
         law, scenario, robot=robot, duration=duration, compiled=compiled,
         gains_check=spec.check_gains, condition=condition,
@@ -78,8 +82,9 @@ def scenario_simulator(
         ``(e, de, gains[, context]) -> tau``, see :mod:`model.simulation`.
     scenario : Scenario
         Trajectory, disturbance and loop settings.
-    robot : Robot3RRR, optional
-        The plant (default: the documented default robot).
+    robot : Robot3RRR or a described robot's model, optional
+        The plant (default: the documented default robot). A described robot other than
+        :class:`Robot3RRR` takes the scenario's disturbance on each of its actuated joints.
     duration : float, optional
         Simulate only the first ``duration`` seconds (default: the whole trajectory).
     compiled : bool
@@ -96,15 +101,26 @@ def scenario_simulator(
     ValueError
         For a condition the loop cannot honour (a ``velocity_cutoff`` above the Nyquist
         frequency of the scenario's control period, :meth:`PlantCondition.check_period`) or
-        a plant it cannot build (:meth:`PlantCondition.plant_parameters`).
+        a plant it cannot build (:meth:`PlantCondition.plant_parameters`, defined on the
+        paper's robot's parameters only).
     """
     disturbance = scenario.disturbance if scenario.disturbance_amplitude != 0.0 else None
     model = robot if robot is not None else Robot3RRR()
     plant, settings = model, scenario.loop
+    if disturbance is not None and not isinstance(model, Robot3RRR):
+        n_act = actuated_size(model)
+        # The scenario's disturbance is the same on every joint: its first column, n_act times.
+        disturbance = _on_joints(scenario.disturbance, n_act)
     if condition is not None:
         condition.check_period(settings.control_period)
         settings = dataclasses.replace(settings, sensors=condition.sensors, drive=condition.drive)
         if condition.changes_plant():
+            if not isinstance(model, Robot3RRR):
+                name = getattr(getattr(model, "description", None), "name", type(model).__name__)
+                raise ValueError(
+                    f"condition {condition.name!r} perturbs the plant's RobotParameters, which "
+                    f"robot {name!r} does not have"
+                )
             plant = Robot3RRR(condition.plant_parameters(model.params))
     return ClosedLoopSimulator(
         plant,
@@ -117,3 +133,12 @@ def scenario_simulator(
         gains_check=gains_check,
         model_robot=model,
     )
+
+
+def _on_joints(disturbance: Callable[[np.ndarray], np.ndarray], n_act: int) -> Callable:
+    """``d(t)`` of the scenario (its columns equal), on ``n_act`` joints."""
+
+    def on_joints(t: np.ndarray) -> np.ndarray:
+        return np.repeat(np.asarray(disturbance(t))[:, :1], n_act, axis=1)
+
+    return on_joints

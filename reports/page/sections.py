@@ -179,8 +179,25 @@ def robots_html(build: Path) -> str:
         f"{pinocchio}; {ik}; {verdict}. Built in {H.esc(record['wall_time_s'])} s.</p>"
         + H.html_table(record["tables"]["robots"])
         + H.figures_html(build, record, [f["id"] for f in record["figures"]])
-        + "<p><em>Not in this build: tuning T1, IT2 and the PD on these robots. It needs the "
-        "closed loop (the compiled simulator, the controllers' joint-space laws and the "
-        "trajectory's inverse kinematics) generalised from the paper's 3-RRR to the described "
-        "robots; the tuned controllers above are the paper's robot's only.</em></p>"
+        + _robots_tuning_html(record)
+    )
+
+
+def _robots_tuning_html(record: dict) -> str:
+    """The tuning of T1, IT2 and the PD on the other robots: its table, or why it did not run."""
+    tuning = record.get("tuning")
+    if tuning is None or "robots_tuning" not in record["tables"]:
+        return "<p><em>This robots.json predates the tunings on the other robots.</em></p>"
+    if not tuning["ran"]:
+        return (f"<p><em>T1, IT2 and the PD were not tuned on these robots (ran: false: "
+                f"{H.esc(tuning['reason'])}).</em></p>")  # fmt: skip
+    rows = tuning["rows"]
+    realizable = sum(r["realizable"] for r in rows)
+    return (
+        f"<p>T1, IT2 and the PD tuned on each robot but the paper's by "
+        f"{H.esc(tuning['optimizer'])} at {rows[0]['budget'] if rows else 0:,} evaluations "
+        f"with the realizable cost, each controller one joint controller per actuated joint: "
+        f"{realizable} of {len(rows)} tuned controllers are realizable; "
+        f"{H.esc(tuning['wall_time_s'])} s of tuning.</p>"
+        + H.html_table(record["tables"]["robots_tuning"])
     )

@@ -42,6 +42,14 @@ has no static state. Beside them:
 Both JSON files say ``"compiled": false`` / ``"measured": false`` with the reason when no C
 compiler is found (``$CC``, else ``cc``): nothing is then run. The exit status is 1 when the
 C loop departs from the Python loop beyond the tolerance.
+
+``--robot NAME`` exports a described robot other than the paper's into
+``DIR/robots/NAME/export/`` instead (:mod:`reports.export.described`): its joint controllers
+(tuned from ``DIR/robots/NAME/tune_{c}.json`` where ``it2rrr tune --robot NAME`` wrote one,
+else with the gains as arguments), its dynamics and kinematics, the manifest and, for the
+tuned controllers, its own C closed loop with its check against the Python loop
+(:mod:`reports.export.described_loop`; exit status 1 beyond the tolerance, as above); the
+real-time harness is the paper robot's only.
 """
 
 from __future__ import annotations
@@ -56,8 +64,10 @@ from typing import Any
 from fuzzy.export import export_function, operation_count, standalone_c
 from model import Robot3RRR
 from model.codegen import find_compiler
+from model.description import list_robots
 from reports.config.scenarios import load_config
 from reports.control.registry import CONTROLLERS, joint_output_gains
+from reports.control.robots import PAPER_ROBOT, ROBOT_HELP, robot_setup
 from reports.control.simulators import make_simulator
 from reports.export.c_loop import (
     C_FLAGS,
@@ -69,6 +79,7 @@ from reports.export.c_loop import (
     unsupported_loop,
 )
 from reports.export.c_sources import closed_loop_source, harness_source
+from reports.export.described import export_described
 from reports.export.realtime import REALTIME_PERIODS, input_grid, measure
 from reports.files.io import atomic_write_bytes, write_json_atomic
 from reports.files.paths import tune_path
@@ -90,6 +101,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--realtime-periods", type=int, default=REALTIME_PERIODS,
         help=f"control periods timed per controller (default {REALTIME_PERIODS:,})",
     )  # fmt: skip
+    parser.add_argument("--robot", choices=list_robots(), default=PAPER_ROBOT, help=ROBOT_HELP)
     parser.set_defaults(func=run)
     return parser
 
@@ -330,6 +342,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"it2rrr export: --realtime-periods must be >= 1, got {args.realtime_periods}",
               file=sys.stderr)  # fmt: skip
         return 2
+    if args.robot != PAPER_ROBOT:
+        return _run_described(args)
     out = export(args.build, realtime_periods=args.realtime_periods)
     print(f"standalone C written to {out}/ (build everything with: make -C {out})")
     check = json.loads((out / CHECK_FILE).read_text())
@@ -350,5 +364,33 @@ def run(args: argparse.Namespace) -> int:
     if not check["within_tolerance"]:
         print(f"it2rrr export: the C closed loop departs from the Python loop beyond the "
               f"tolerance, see {out / CHECK_FILE}", file=sys.stderr)  # fmt: skip
+        return 1
+    return 0
+
+
+def _run_described(args: argparse.Namespace) -> int:
+    """``export --robot NAME`` of a robot other than the paper's; return the exit status."""
+    out = export_described(args.build, robot_setup(args.robot), write_interchange)
+    manifest = json.loads((out / "manifest.json").read_text())
+    for kind, entry in manifest["controllers"].items():
+        how = f"tuned ({entry['record']})" if entry["tuned"] else "gains as arguments"
+        print(f"{kind}: {len(entry['joints'])} joint controllers, {how}")
+    print(f"standalone C of robot {args.robot} written to {out}/")
+    loop = manifest["closed_loop"]
+    if not loop["generated"]:
+        print(f"C closed loop not generated: {loop['reason']}")
+        return 0
+    check = json.loads((out / loop["check"]).read_text())
+    if not check["compiled"]:
+        print(f"C closed loop not checked: {check['reason']}")
+        return 0
+    for kind, cases in check["runs"].items():
+        for case, r in cases.items():
+            print(f"C loop {kind} Case {case}: max |p_C - p_Python| = "
+                  f"{r['max_position_error']:.3g}, max |tau_C - tau_Python| = "
+                  f"{r['max_torque_error']:.3g}")  # fmt: skip
+    if not check["within_tolerance"]:
+        print(f"it2rrr export: the C closed loop departs from the Python loop beyond the "
+              f"tolerance, see {out / loop['check']}", file=sys.stderr)  # fmt: skip
         return 1
     return 0

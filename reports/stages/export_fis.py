@@ -13,6 +13,11 @@ say: :mod:`fuzzy.fis` and :mod:`fuzzy.fml`.
 
 The linear PD has no fuzzy sets and is refused. :func:`write_interchange` writes both
 formats of all three joints into one folder (used by ``make export``).
+
+``--robot NAME`` writes a described robot's controllers, one file per actuated joint
+(``_joint1`` .. ``_jointN``), from ``BUILD/robots/NAME/tune_NAME.json``
+(:func:`reports.control.robots.robot_build`); a prismatic joint's ``e_i`` is in m and its
+output a force, N.
 """
 
 from __future__ import annotations
@@ -23,7 +28,10 @@ from typing import Any
 
 from fuzzy.fis import to_fis
 from fuzzy.fml import to_fml
-from reports.control.registry import controller, controller_names, joint_output_gains
+from model.description import list_robots
+from reports.control.laws import PAPER_JOINTS
+from reports.control.registry import controller, controller_names, joint_count, joint_output_gains
+from reports.control.robots import PAPER_ROBOT, ROBOT_HELP, robot_build, robot_setup
 from reports.files.io import atomic_write_bytes, check_writable
 from reports.files.paths import tune_path
 from reports.records.typed import TuneRecord
@@ -44,8 +52,8 @@ def _spec(kind: str) -> Any:
     return spec
 
 
-def joint_paths(out: Path, fmt: str) -> list[Path]:
-    """The three files that ``--out out`` names: ``stem_joint{1,2,3}`` + suffix.
+def joint_paths(out: Path, fmt: str, n_joints: int = PAPER_JOINTS) -> list[Path]:
+    """The files that ``--out out`` names: ``stem_joint{1,2,3}`` + suffix, one per joint.
 
     Parameters
     ----------
@@ -53,6 +61,8 @@ def joint_paths(out: Path, fmt: str) -> list[Path]:
         The ``--out`` path.
     fmt : {"fis", "fml"}
         The format (its suffix when ``out`` has none).
+    n_joints : int
+        Actuated joints (3: the paper's robot).
 
     Raises
     ------
@@ -68,7 +78,7 @@ def joint_paths(out: Path, fmt: str) -> list[Path]:
             )
     suffix = out.suffix or FORMATS[fmt][1]
     stem = out.stem if out.suffix else out.name
-    return [out.with_name(f"{stem}_joint{j}{suffix}") for j in (1, 2, 3)]
+    return [out.with_name(f"{stem}_joint{j}{suffix}") for j in range(1, n_joints + 1)]
 
 
 def _write(kind: str, gains: Any, fmt: str, paths: list[Path]) -> list[Path]:
@@ -77,12 +87,13 @@ def _write(kind: str, gains: Any, fmt: str, paths: list[Path]) -> list[Path]:
     fuzzy = spec.fuzzy(vector)  # a controller whose sets are tuned gets them from the vector
     writer = FORMATS[fmt][0]
     k_p, k_d, k_o = joint_output_gains(kind, vector)
-    texts = [writer(fuzzy, (k_p[j], k_d[j], k_o[j]), name=f"{kind}_joint{j + 1}") for j in range(3)]
+    texts = [writer(fuzzy, (k_p[j], k_d[j], k_o[j]), name=f"{kind}_joint{j + 1}")
+             for j in range(len(k_p))]  # fmt: skip
     return [atomic_write_bytes(p, text.encode()) for p, text in zip(paths, texts, strict=True)]
 
 
 def write_interchange(kind: str, gains: Any, out_dir: Path) -> list[Path]:
-    """Write ``{kind}_joint{1,2,3}.fis`` and ``.fml`` into ``out_dir``.
+    """Write ``{kind}_joint{1,2,3}.fis`` and ``.fml`` into ``out_dir`` (one per joint).
 
     Parameters
     ----------
@@ -90,14 +101,16 @@ def write_interchange(kind: str, gains: Any, out_dir: Path) -> list[Path]:
         A registered fuzzy controller (``t1``, ``it2``).
     gains : sequence of float
         Its tuned vector, order of its ``gain_names`` (the 9 gains
-        :data:`reports.control.registry.GAIN_NAMES` first).
+        :data:`reports.control.registry.GAIN_NAMES` first; a robot of ``n`` actuated joints
+        has ``3 n``, :meth:`reports.control.registry.Controller.names`).
     out_dir : pathlib.Path
         Destination folder (created when missing).
 
     Returns
     -------
     list of pathlib.Path
-        The six files, ``.fis`` of joints 1-3 then ``.fml`` of joints 1-3.
+        The six files, ``.fis`` of joints 1-3 then ``.fml`` of joints 1-3 (``2 n`` for ``n``
+        joints).
 
     Raises
     ------
@@ -105,9 +118,10 @@ def write_interchange(kind: str, gains: Any, out_dir: Path) -> list[Path]:
         For a controller without fuzzy sets, or invalid gains.
     """
     _spec(kind)
+    n_joints = joint_count(kind, gains)
     written = []
     for fmt, (_, suffix) in FORMATS.items():
-        paths = joint_paths(Path(out_dir) / f"{kind}{suffix}", fmt)
+        paths = joint_paths(Path(out_dir) / f"{kind}{suffix}", fmt, n_joints)
         for path in paths:
             check_writable(path)
         written += _write(kind, gains, fmt, paths)
@@ -128,17 +142,21 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--out", type=Path, required=True, help="FILE: writes FILE's stem + _joint{1,2,3}"
     )
     add_build_argument(parser)
+    parser.add_argument("--robot", choices=list_robots(), default=PAPER_ROBOT, help=ROBOT_HELP)
     parser.set_defaults(func=run)
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the three joint files; return the exit status."""
+    """Write the joint files (one per actuated joint); return the exit status."""
     _spec(args.controller)
-    paths = joint_paths(args.out, args.format)
+    setup = robot_setup(args.robot)
+    paths = joint_paths(args.out, args.format, setup.n_joints)
     for path in paths:
         check_writable(path)
-    gains = TuneRecord.read(tune_path(args.build, args.controller), args.controller).gains
+    record = tune_path(robot_build(args.build, args.robot), args.controller)
+    gains = TuneRecord.read(record, args.controller).gains
+    controller(args.controller).check_gains(gains, setup.n_joints)  # a record of this robot
     for path in _write(args.controller, gains, args.format, paths):
         print(path)
     return 0

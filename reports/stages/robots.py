@@ -13,6 +13,13 @@ atomically): a table of one row per robot, the figure manifest, each robot's num
 wall time. Without Pinocchio (``pin``, the ``crosscheck`` extra) each robot's ``pinocchio``
 says ``ran: false`` and why, and the rest is written as usual; a disagreement is a result,
 written with ``agrees: false``, and the stage still exits 0.
+
+Then, on every robot but the paper's, T1, IT2 and the PD tuned by CMA-ES at the paper's
+budget with the realizable cost on the ideal plant (:mod:`reports.analyses.robots_tuning`):
+the record's ``tuning`` (each tuning's gains, cost, metrics and realizability) and its
+table ``robots_tuning``. ``--tuning-budget`` changes the budget (``--quick``: the scenario
+file's ``quick_budget``, as ``make report QUICK=1``), ``--no-tuning`` skips them
+(``tuning.ran: false``, as without CMA-ES, the ``optimizers`` extra).
 """
 
 from __future__ import annotations
@@ -34,7 +41,17 @@ from model.description import list_robots  # noqa: E402
 from reports.analyses.robot_geometry import MarginGrid, platform_anchors  # noqa: E402
 from reports.analyses.robot_records import robots_record  # noqa: E402
 from reports.analyses.robots import DEFAULT_GRID_POINTS, RobotSurvey, survey_robot  # noqa: E402
+from reports.analyses.robots_tuning import (  # noqa: E402
+    TUNED_CONTROLLERS,
+    TUNING_OPTIMIZER,
+    tune_on_robot,
+    tuning_table,
+)
+from reports.control.robots import PAPER_ROBOT  # noqa: E402
+from reports.files.extras import MissingExtraError  # noqa: E402
 from reports.files.io import check_writable, save_png, write_json_atomic  # noqa: E402
+from reports.optimizers import OPTIMIZERS  # noqa: E402
+from reports.records.typed import made_with  # noqa: E402
 from reports.stages import positive_int  # noqa: E402
 from reports.verify.pinocchio_described import DEFAULT_SEED, DEFAULT_STATES  # noqa: E402
 
@@ -155,8 +172,10 @@ def build_robots(
     points: int = DEFAULT_GRID_POINTS,
     n_states: int = DEFAULT_STATES,
     seed: int = DEFAULT_SEED,
+    tuning: bool = True,
+    tuning_budget: int | None = None,
 ) -> dict[str, Any]:
-    """Survey the robots, draw them into ``out.parent / "figures"``, write ``out``; return it.
+    """Survey the robots, draw them into ``out.parent / "figures"``, tune, write ``out``.
 
     Parameters
     ----------
@@ -168,6 +187,10 @@ def build_robots(
         Grid points per axis, >= 2.
     n_states, seed : int
         The Pinocchio check's seeded states and their seed.
+    tuning : bool
+        Tune T1, IT2 and the PD on each robot but the paper's (:func:`tune_robots`).
+    tuning_budget : int, optional
+        Evaluations of each tuning (default: the scenario file's ``[tuning] budget``).
 
     Returns
     -------
@@ -183,9 +206,52 @@ def build_robots(
     record = robots_record(surveys, points=points)
     for survey, entry in zip(surveys, record["figures"], strict=True):
         save_png(draw_robot(survey), out.parent / "figures" / entry["file"])
+    others = [s.description.name for s in surveys if s.description.name != PAPER_ROBOT]
+    record["tuning"] = tune_robots(others, run=tuning, budget=tuning_budget)
+    record["tables"]["robots_tuning"] = tuning_table(record["tuning"]["rows"])
     record["wall_time_s"] = time.perf_counter() - start
     write_json_atomic(out, record)
     return record
+
+
+def tune_robots(names: list[str], *, run: bool = True, budget: int | None = None) -> dict[str, Any]:
+    """Tune :data:`TUNED_CONTROLLERS` on each robot of ``names``; the record's ``tuning``.
+
+    Parameters
+    ----------
+    names : list of str
+        Described robots other than the paper's.
+    run : bool
+        False: skip (``ran: false``).
+    budget : int, optional
+        Evaluations of each tuning (default: the scenario file's).
+
+    Returns
+    -------
+    dict
+        ``ran``, ``reason`` (when not run), ``optimizer``, ``controllers``, ``rows``
+        (:func:`reports.analyses.robots_tuning.tune_on_robot` of each robot and controller)
+        and ``wall_time_s``.
+    """
+    start = time.perf_counter()
+    entry: dict[str, Any] = {"ran": False, "optimizer": TUNING_OPTIMIZER,
+                             "controllers": list(TUNED_CONTROLLERS), "rows": []}  # fmt: skip
+    try:
+        OPTIMIZERS[TUNING_OPTIMIZER].require()
+        missing = None
+    except MissingExtraError as error:
+        missing = str(error)
+    if not run:
+        entry["reason"] = "--no-tuning"
+    elif missing:
+        entry["reason"] = missing
+    else:
+        made = made_with(None)
+        entry["rows"] = [tune_on_robot(name, kind, made, budget=budget)
+                         for name in names for kind in TUNED_CONTROLLERS]  # fmt: skip
+        entry["ran"] = True
+    entry["wall_time_s"] = time.perf_counter() - start
+    return entry
 
 
 def robots_summary(record: dict[str, Any]) -> str:
@@ -208,7 +274,16 @@ def robots_summary(record: dict[str, Any]) -> str:
         else:
             parts.append(f"{label}: NOT run (ran: false)")
     verdict = {True: "agree", False: "DISAGREE", None: "none ran"}[record["agrees"]]
-    return f"robots: {names}: {'; '.join(parts)}; checks {verdict}; {record['wall_time_s']:.1f} s"
+    tuning = record.get("tuning", {"ran": False, "reason": "not asked"})
+    if tuning["ran"]:
+        rows = tuning["rows"]
+        realizable = sum(r["realizable"] for r in rows)
+        tuned = (f"{len(rows)} tunings ({realizable} realizable) in "
+                 f"{tuning['wall_time_s']:.1f} s")  # fmt: skip
+    else:
+        tuned = f"no tuning ({tuning['reason']})"
+    return (f"robots: {names}: {'; '.join(parts)}; checks {verdict}; {tuned}; "
+            f"{record['wall_time_s']:.1f} s")  # fmt: skip
 
 
 def _nan_first(value: float | None) -> float:
@@ -247,6 +322,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                         "(default: %(default)s)")  # fmt: skip
     parser.add_argument("--robot", action="append", choices=list_robots(), dest="robots",
                         help="survey only this robot (repeatable; default: all)")  # fmt: skip
+    parser.add_argument("--tuning-budget", type=positive_int,
+                        help="evaluations of each tuning (default: the scenario file's "
+                        "[tuning] budget)")  # fmt: skip
+    parser.add_argument("--quick", action="store_true",
+                        help="tune on the scenario file's quick_budget (smoke runs)")  # fmt: skip
+    parser.add_argument("--no-tuning", action="store_true",
+                        help="do not tune the controllers on the robots")  # fmt: skip
     parser.set_defaults(func=run)
     return parser
 
@@ -259,13 +341,19 @@ def run(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         ``out``, ``states``, ``seed``, ``grid`` and ``robots`` from :func:`add_parser`.
     """
+    budget = args.tuning_budget
+    if args.quick and budget is None:
+        budget = made_with(None).scenarios()[1].quick_budget
     record = build_robots(
-        args.out, names=args.robots, points=args.grid, n_states=args.states, seed=args.seed
-    )
+        args.out, names=args.robots, points=args.grid, n_states=args.states, seed=args.seed,
+        tuning=not args.no_tuning, tuning_budget=budget,
+    )  # fmt: skip
     print(robots_summary(record))
     if not record["pinocchio_ran"]:
         print("robots: Pinocchio needs the 'crosscheck' extra: pip install 'it2rrr[crosscheck]'")
     if not record["ik_ran"]:
         print("robots: the IK check needs SciPy: pip install 'it2rrr[optimizers]'")
+    if not record["tuning"]["ran"] and record["tuning"]["reason"] != "--no-tuning":
+        print("robots: the tunings need CMA-ES: pip install 'it2rrr[optimizers]'")
     print(f"robots: written to {args.out}")
     return 0

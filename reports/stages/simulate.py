@@ -7,6 +7,11 @@ t = 0; ``tau`` is the controllers' torque, without the disturbance) and, beside 
 with its unit, the loop settings and the scenario configuration). An infeasible
 run prints why, writes nothing and exits with status 3 (``--allow-infeasible`` writes the
 files and exits 0, so the report can show the failure).
+
+``--robot NAME`` simulates a described robot of ``model/robots/*.toml`` instead of the
+paper's: one joint controller per actuated joint (``--gains`` then has ``3 n`` gains, plus the
+controller's own), the case's loop and disturbance on the robot's own ``[trajectory]``
+(:mod:`reports.control.robots`); a condition the robot does not admit is a usage error.
 """
 
 from __future__ import annotations
@@ -19,8 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
+from model.description import list_robots
 from reports.control.laws import GAIN_NAMES
 from reports.control.registry import controller, controller_names
+from reports.control.robots import PAPER_ROBOT, ROBOT_HELP, robot_setup
 from reports.control.simulators import make_simulator
 from reports.files.io import atomic_write_bytes, check_writable
 from reports.records.typed import SimRecord, TuneRecord, made_with
@@ -68,6 +75,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--out", type=Path, help="write the time series here (.npz) and .json beside"
     )
     parser.add_argument("--allow-infeasible", action="store_true", help="exit 0 on infeasible runs")
+    parser.add_argument("--robot", choices=list_robots(), default=PAPER_ROBOT, help=ROBOT_HELP)
     parser.set_defaults(func=run, parser=parser)
     return parser
 
@@ -85,26 +93,45 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_writable(args.out)
         check_writable(args.out.with_suffix(".json"))
+    setup = robot_setup(args.robot)
+    spec = controller(args.controller)
+
+    def check(gains):
+        # The paper's robot: the controller's own check, as it always was.
+        if setup.is_paper:
+            return spec.check_gains(gains)
+        return spec.check_gains(gains, setup.n_joints)
+
     if args.gains is not None:
         try:
-            gains = controller(args.controller).check_gains(args.gains)
+            gains = check(args.gains)
         except ValueError as error:  # a usage error: the gains do not fit the controller
             args.parser.error(f"argument --gains: {error}")
         source = args.gains_label
     else:
         gains, source = TuneRecord.read(args.gains_from, args.controller).gains, args.gains_from
+        try:
+            check(gains)
+        except ValueError as error:
+            args.parser.error(f"argument --gains-from: {source} on robot {args.robot}: {error}")
     made = made_with(args.config)
     scenarios, _ = made.scenarios()
     condition = made.condition(args.condition)
+    try:
+        setup.check_condition(args.condition, condition)
+        scenario = setup.scenario(scenarios[args.case])
+    except ValueError as error:
+        args.parser.error(str(error))
     start = time.perf_counter()
     simulator = make_simulator(
-        args.controller, scenarios[args.case], duration=args.duration, condition=condition
+        args.controller, scenario, robot=setup.model, duration=args.duration, condition=condition
     )
     result = simulator.simulate(np.asarray(gains))
     wall = time.perf_counter() - start
     simulated = simulator.n_steps * simulator.settings.control_period
+    on = "" if setup.is_paper else f" on {setup.name}"
     print(
-        f"{args.controller.upper()} controller, Case {args.case}, {args.condition} plant: "
+        f"{args.controller.upper()} controller{on}, Case {args.case}, {args.condition} plant: "
         f"{simulated:.3f} s simulated in {wall:.2f} s"
     )
 
@@ -120,8 +147,8 @@ def run(args: argparse.Namespace) -> int:
             controller=args.controller,
             case=args.case,
             gains=tuple(float(g) for g in gains),
-            gain_names=controller(args.controller).gain_names,
-            gains_source=str(source),
+            gain_names=spec.gain_names if setup.is_paper else spec.names(setup.n_joints),
+            gains_source=str(source) if setup.is_paper else f"{source} (robot {setup.name})",
             feasible=result.feasible,
             reason=result.reason,
             wall_time_s=wall,

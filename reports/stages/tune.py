@@ -9,6 +9,12 @@ threads, and is logged, so an interrupted run resumes where it stopped. Writes `
 :class:`reports.records.typed.TuneRecord`) and ``OUT`` with the suffix ``_history.npz`` (every
 evaluated position and its cost). When every rollout is infeasible nothing is written and
 the exit status is 3.
+
+``--robot NAME`` tunes on a described robot of ``model/robots/*.toml`` instead of the paper's
+(:mod:`reports.control.robots`): one joint controller per actuated joint, the case on the
+robot's own ``[trajectory]``, its ``[gains]`` search box, and for the realizable cost the
+bounds of its own drive. The record's ``bounds`` is then the envelope of that box (its
+smallest lower and largest upper end) and its ``message`` names the robot and the box.
 """
 
 from __future__ import annotations
@@ -25,8 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from model.description import list_robots
 from reports.config.costs import COSTS, batch_costs
-from reports.control.registry import controller, controller_names, search_bounds
+from reports.control.registry import controller, controller_names
+from reports.control.robots import PAPER_ROBOT, ROBOT_HELP, robot_setup
 from reports.control.simulators import make_simulator
 from reports.files.io import atomic_write_bytes, check_writable, to_jsonable
 from reports.files.paths import history_path
@@ -65,7 +73,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--condition", default="ideal", help="plant condition of the scenario file (default: ideal)"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
-    parser.set_defaults(func=run)
+    parser.add_argument("--robot", choices=list_robots(), default=PAPER_ROBOT, help=ROBOT_HELP)
+    parser.set_defaults(func=run, parser=parser)
     return parser
 
 
@@ -101,16 +110,28 @@ def run(args: argparse.Namespace) -> int:
     OPTIMIZERS[optimizer].require()  # its extra (DE, CMA-ES), before the simulator is built
     seed = tuning.seed if args.seed is None else args.seed
     cost_name = args.cost or tuning.cost
-    cost_parameters = tuning.cost_parameters(cost_name)
+    setup, spec = robot_setup(args.robot), controller(args.controller)
+    cost_parameters = setup.cost_parameters(cost_name, tuning.cost_parameters(cost_name))
     condition = made.condition(args.condition)
+    try:
+        setup.check_condition(args.condition, condition)
+        scenario = setup.scenario(scenarios[args.case])
+        box = setup.search_bounds(args.controller, tuning)
+    except ValueError as error:
+        args.parser.error(str(error))
     signature = {
         "controller": args.controller, "case": args.case, "condition": args.condition,
         "optimizer": optimizer,
         "settings": settings, "budget": budget, "bounds": tuning.bounds, "seed": seed,
         "cost": cost_name, "cost_parameters": cost_parameters, "config": made.config,
     }  # fmt: skip
+    bounds, message = tuning.bounds, ""
+    if not setup.is_paper:
+        signature.update(robot=setup.name, box=box)
+        bounds = (min(low for low, _ in box), max(high for _, high in box))
+        message = f" (robot {setup.name}, search box {[list(b) for b in box]})"
     start = time.perf_counter()
-    simulator = make_simulator(args.controller, scenarios[args.case], condition=condition)
+    simulator = make_simulator(args.controller, scenario, robot=setup.model, condition=condition)
     compile_time = time.perf_counter() - start
 
     def batch_cost(gains: np.ndarray) -> np.ndarray:
@@ -123,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
     result = minimize(
         optimizer,
         batch_cost,
-        search_bounds(args.controller, tuning),
+        box,
         budget=budget,
         seed=seed,
         checkpoint=checkpoint,
@@ -148,14 +169,14 @@ def run(args: argparse.Namespace) -> int:
         controller=args.controller,
         optimizer=optimizer,
         gains=tuple(float(g) for g in result.x),
-        gain_names=controller(args.controller).gain_names,
+        gain_names=spec.gain_names if setup.is_paper else spec.names(setup.n_joints),
         cost=float(result.fun),
         cost_name=cost_name,
         cost_unit=COSTS[cost_name].unit,
         case=args.case,
         seed=seed,
         budget=budget,
-        bounds=tuning.bounds,
+        bounds=bounds,
         optimizer_settings=settings,
         best_cost_history=tuple(float(c) for c in history.best_fun),
         nfev=int(result.nfev),
@@ -164,14 +185,15 @@ def run(args: argparse.Namespace) -> int:
         wall_time_s=wall,
         compile_time_s=compile_time,
         rollouts_per_s=result.n_evaluated / max(wall - compile_time, 1e-9),
-        message=result.message,
+        message=result.message + message,
         cost_parameters=cost_parameters,
         made=made,
         condition=args.condition,
     ).write(args.out)
     checkpoint.unlink(missing_ok=True)
+    on = "" if setup.is_paper else f" on {setup.name}"
     print(
-        f"tuned {args.controller.upper()} with {optimizer} ({args.condition} plant): "
+        f"tuned {args.controller.upper()}{on} with {optimizer} ({args.condition} plant): "
         f"{cost_name} = {result.fun:.6g} "
         f"{COSTS[cost_name].unit} after {result.nit} iterations, {result.nfev} rollouts "
         f"({result.n_failed} infeasible) in {wall:.1f} s"
