@@ -43,10 +43,12 @@ from typing import Any
 
 import numpy as np
 
+from model.codegen_compiler import PORTABLE_MATH_HEADER, find_compiler, portable_math_objects
 from reports.export.c_sources import LOOP_FUNCTIONS, TABLE_FORMAT
 
 __all__ = [
     "C_FLAGS",
+    "MATH_FLAGS",
     "POSITION_TOLERANCE",
     "TORQUE_TOLERANCE",
     "unsupported_loop",
@@ -63,6 +65,14 @@ __all__ = [
 #: -ffast-math and without FMA contraction (-std=c99 turns GCC's off) the arithmetic is IEEE
 #: and matches CasADi's compiled rollout to rounding.
 C_FLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-Wall")
+#: What the checks add: the vendored libm the project's compiled rollouts call
+#: (:mod:`model.codegen`), so that the C loop computes with the same sines and arc cosines as
+#: the rollout it is compared with, on any CPU. The header includes <math.h> before the
+#: sources' own lines, so the feature-test macro the real-time harness defines
+#: (clock_nanosleep) is set here first, to the same value.
+MATH_FLAGS: tuple[str, ...] = (
+    "-D_POSIX_C_SOURCE=200809L", "-include", str(PORTABLE_MATH_HEADER),
+)  # fmt: skip
 #: Largest admissible difference of the C loop from the Python loop, per period: m, N m.
 POSITION_TOLERANCE = 1e-9
 TORQUE_TOLERANCE = 1e-6
@@ -143,6 +153,7 @@ def compile_objects(
     sources: Sequence[str | os.PathLike[str]],
     folder: str | os.PathLike[str],
     flags: Sequence[str] = C_FLAGS,
+    portable_math: bool = True,
 ) -> dict[str, Path]:
     """Compile each C source alone into ``folder/stem.o``, with its ``stem.su`` beside it.
 
@@ -159,6 +170,9 @@ def compile_objects(
         Where the objects go (it must exist).
     flags : sequence of str
         Compiler flags (default :data:`C_FLAGS`).
+    portable_math : bool
+        Send the sources' libm calls to the vendored libm (:data:`MATH_FLAGS`, default);
+        link the objects with :func:`compile_program` of the same setting.
 
     Returns
     -------
@@ -171,6 +185,7 @@ def compile_objects(
         When the compiler fails on a source, with its messages.
     """
     folder = Path(folder)
+    flags = [*flags, *MATH_FLAGS] if portable_math else list(flags)
 
     def build(source: Path) -> Path:
         obj = folder / f"{source.stem}.o"
@@ -191,6 +206,7 @@ def compile_program(
     inputs: Sequence[str | os.PathLike[str]],
     output: str | os.PathLike[str],
     flags: Sequence[str] = C_FLAGS,
+    portable_math: bool = True,
 ) -> Path:
     """Compile and link C sources or objects into an executable, linked with ``-lm``.
 
@@ -204,6 +220,9 @@ def compile_program(
         The executable to write.
     flags : sequence of str
         Compiler flags (default :data:`C_FLAGS`).
+    portable_math : bool
+        Compile sources against, and link, the vendored libm (default; the objects of
+        :func:`compile_objects` must have been built the same way).
 
     Returns
     -------
@@ -215,11 +234,23 @@ def compile_program(
     RuntimeError
         When the compiler fails, with its messages.
     """
-    command = [cc, *flags, "-o", str(output), *(str(s) for s in inputs), "-lm"]
+    math = _math_objects(cc) if portable_math else []
+    flags = [*flags, *MATH_FLAGS] if portable_math else list(flags)
+    command = [cc, *flags, "-o", str(output), *(str(s) for s in inputs), *map(str, math), "-lm"]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr.strip()}")
     return Path(output)
+
+
+def _math_objects(cc: str) -> list[Path]:
+    found = find_compiler()
+    if found is not None and found[0] == cc:
+        version = found[1]
+    else:
+        done = subprocess.run([cc, "--version"], capture_output=True, text=True)
+        version = done.stdout.splitlines()[0] if done.stdout else "unknown"
+    return portable_math_objects(cc, version)
 
 
 def loop_inputs(objects: Mapping[str, Path]) -> list[Path]:
