@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import tomllib
 
 import pytest
@@ -126,8 +127,9 @@ def test_a_changed_geometry_is_refused():
 def test_inverse_kinematics_equals_a_numerical_solve_on_every_branch(name):
     description = _planted(*PLANTED[name]) if name in PLANTED else load_robot(name)
     worst = ik_crosscheck(description)
-    expected = 8 if name in ("paper_3rrr", "3rrr_platform") else 4 if name == "five_bar" else 1
-    assert len(worst) == expected
+    # Two elbow branches per RRR leg, one per RPR leg.
+    kinds = ["".join(joint.joint_type for joint in leg.joints) for leg in description.legs]
+    assert len(worst) == math.prod(2 if kind == "RRR" else 1 for kind in kinds)
     assert max(worst.values()) < IK_TOLERANCE
 
 

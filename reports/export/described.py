@@ -63,43 +63,50 @@ CLOSED_LOOP_REASON = (
 CHECK_FILE = "closed_loop_check.json"
 
 
-def robot_functions(setup: RobotSetup) -> dict[str, tuple[Any, str]]:
-    """The exported functions of a described robot: C name -> (casadi.Function, what it does).
+def robot_functions(setup: RobotSetup) -> dict[str, tuple[str, str]]:
+    """The exported functions of a described robot: C name -> (the model's Function, its doc).
 
     Parameters
     ----------
     setup : reports.control.robots.RobotSetup
         A described robot other than the paper's (its ``model`` is built).
+
+    Returns
+    -------
+    dict
+        C name -> (the name of the model's Function attribute, what it does). An attribute
+        may raise ``NotImplementedError`` for a robot its model does not cover (the inverse
+        dynamics of a robot with more than one redundant actuator).
     """
-    model, unit = setup.model, setup.effort_unit
+    unit = setup.effort_unit
     pose = "pose x (m, and rad for a platform's phi)"
     return {
         "robot_forward_dynamics": (
-            model.forward_dynamics,
+            "forward_dynamics",
             f"end-effector acceleration a from {pose}, its velocity v and the actuated "
             f"joints' efforts tau ({unit}); returns 0 on success.",
         ),
         "robot_inverse_dynamics": (
-            model.inverse_dynamics,
+            "inverse_dynamics",
             f"actuated joints' efforts tau ({unit}) for {pose}, velocity v and acceleration a, "
             "plus preload along the null space of J_a^T (redundant robots); returns 0.",
         ),
         "robot_inverse_kinematics": (
-            model.inverse_kinematics,
+            "inverse_kinematics",
             f"the joints' coordinates of {pose} on the robot's working mode; NaN out of "
             "reach; returns 0 on success.",
         ),
         "robot_jacobians": (
-            model.jacobians,
+            "jacobians",
             f"the joint Jacobians at {pose}, column-major, with qdot = J xdot; returns 0.",
         ),
         "robot_state_derivative": (
-            model.state_derivative,
+            "state_derivative",
             f"xdot = [v; a] of the state [x; v] under the efforts tau ({unit}): the ODE of "
             "the closed loop; returns 0 on success.",
         ),
         "robot_actuated_coordinates": (
-            model.actuated_coordinates,
+            "actuated_coordinates",
             f"the actuated joints' coordinates s (rad, or m for a prismatic joint) of {pose}: "
             "what the loop measures; returns 0 on success.",
         ),
@@ -180,7 +187,13 @@ def export_described(build: Path, setup: RobotSetup, interchange: Writer = None)
         "robot_functions": {},
     }  # fmt: skip
     _controllers(setup, folder, out, manifest, interchange)
-    for name, (function, doc) in robot_functions(setup).items():
+    for name, (attribute, doc) in robot_functions(setup).items():
+        try:
+            function = getattr(setup.model, attribute)
+        except NotImplementedError as error:  # not modelled for this robot: said, not written
+            manifest["robot_functions"][name] = {"not_modelled": str(error)}
+            print(f"{name}: not exported: {error}")
+            continue
         source, header = standalone_c(function, name, doc)
         atomic_write_bytes(out / f"{name}.c", source.encode())
         atomic_write_bytes(out / f"{name}.h", header.encode())
