@@ -77,7 +77,8 @@ PORTABLE_MATH_HEADER = PORTABLE_MATH_DIR / "portable_math.h"
 # No FMA contraction and no builtin folding (gcc would fold sin(constant) with MPFR, and so
 # correctly rounded, unlike musl at run time), no errno, no target flags: the same
 # instructions for every x86-64 CPU, whatever flags the generated code is compiled with.
-_PORTABLE_MATH_FLAGS = (
+#: How the vendored libm is compiled (here and by the exported Makefile).
+PORTABLE_MATH_FLAGS = (
     "-O2",
     "-std=c99",
     "-fPIC",
@@ -107,7 +108,7 @@ def portable_math_digest() -> str:
     str
         64 hex digits.
     """
-    digest = hashlib.sha256("\0".join(_PORTABLE_MATH_FLAGS).encode() + b"\0")
+    digest = hashlib.sha256("\0".join(PORTABLE_MATH_FLAGS).encode() + b"\0")
     files = sorted([*PORTABLE_MATH_DIR.glob("*.c"), *PORTABLE_MATH_DIR.glob("*.h")])
     if not _portable_math_sources() or not PORTABLE_MATH_HEADER.is_file():
         raise FileNotFoundError(f"the vendored libm is missing from {PORTABLE_MATH_DIR}")
@@ -155,7 +156,7 @@ def portable_math_objects(cc_path: str, cc_version: str) -> list[Path]:
         atexit.register(shutil.rmtree, folder, True)
         command = [
             cc_path,
-            *_PORTABLE_MATH_FLAGS,
+            *PORTABLE_MATH_FLAGS,
             "-include",
             str(PORTABLE_MATH_DIR / "musl_names.h"),
             "-I",

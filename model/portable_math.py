@@ -35,8 +35,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from model.codegen_compiler import (
-    _PORTABLE_MATH_FLAGS,
     PORTABLE_MATH_DIR,
+    PORTABLE_MATH_FLAGS,
     find_compiler,
     portable_math_digest,
     portable_math_objects,
@@ -103,7 +103,7 @@ def _build(cc_path: str, cc_version: str) -> Path:
     library = folder / _LIBRARY
     tmp = _temp_path(library)
     try:
-        command = [cc_path, *_PORTABLE_MATH_FLAGS, "-shared", "-I", str(PORTABLE_MATH_DIR)]
+        command = [cc_path, *PORTABLE_MATH_FLAGS, "-shared", "-I", str(PORTABLE_MATH_DIR)]
         command += [str(_SOURCE), *map(str, objects), "-o", str(tmp)]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:

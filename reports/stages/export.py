@@ -64,6 +64,7 @@ from typing import Any
 from fuzzy.export import export_function, operation_count, standalone_c
 from model import Robot3RRR
 from model.codegen import find_compiler
+from model.codegen_compiler import PORTABLE_MATH_DIR, PORTABLE_MATH_FLAGS
 from model.description import list_robots
 from reports.config.scenarios import load_config
 from reports.control.registry import CONTROLLERS, joint_output_gains
@@ -141,13 +142,28 @@ CONTROLLERS := @CONTROLLERS@
 CASES := @CASES@
 PERIODS ?= 1000000
 
+# The libm of the project's compiled rollouts, a copy of musl's (portable_math/, its README
+# and COPYRIGHT): by default these programs call it too, and compute what the Python loop
+# computes, bit for bit, on any CPU. PORTABLE_MATH=0 builds with the target's own libm.
+PORTABLE_MATH ?= 1
+ifeq ($(PORTABLE_MATH),1)
+MATH := $(patsubst %.c,%.o,$(wildcard portable_math/*.c))
+MATH_FLAGS := -D_POSIX_C_SOURCE=200809L -include portable_math/portable_math.h
+endif
+
 all: example closed_loop realtime
 
-example: main.o $(JOINTS) robot_forward_dynamics.o robot_inverse_dynamics.o
+%.o: %.c
+\t$(CC) $(CFLAGS) $(MATH_FLAGS) -c $< -o $@
+
+portable_math/%.o: portable_math/%.c
+\t$(CC) @MATH_CFLAGS@ -include portable_math/musl_names.h -Iportable_math -c $< -o $@
+
+example: main.o $(JOINTS) robot_forward_dynamics.o robot_inverse_dynamics.o $(MATH)
 \t$(CC) $(CFLAGS) -o $@ $^ -lm
 
 # The closed loop: ./closed_loop CONTROLLER trajectory_caseI.txt
-closed_loop: closed_loop.o $(JOINTS) $(LOOP_ROBOT)
+closed_loop: closed_loop.o $(JOINTS) $(LOOP_ROBOT) $(MATH)
 \t$(CC) $(CFLAGS) -o $@ $^ -lm
 
 # Every controller on every case: loop_CONTROLLER_caseCASE.txt
@@ -155,7 +171,7 @@ loops: closed_loop
 \tfor c in $(CONTROLLERS); do for k in $(CASES); do \\
 \t  ./closed_loop $$c trajectory_case$$k.txt > loop_$${c}_case$$k.txt || exit 1; done; done
 
-realtime: realtime.o $(JOINTS)
+realtime: realtime.o $(JOINTS) $(MATH)
 \t$(CC) $(CFLAGS) -o $@ $^ -lm
 
 # Time each controller on its own loop's inputs: n_periods median_ns p99.9_ns worst_ns;
@@ -166,10 +182,20 @@ timing: realtime loops
 \t  $(foreach k,$(CASES),loop_$${i}_case$(k).txt) || exit 1; done
 
 clean:
-\trm -f *.o example closed_loop realtime loop_*.txt
+\trm -f *.o portable_math/*.o example closed_loop realtime loop_*.txt
 
 .PHONY: all loops timing clean
 """
+
+
+def _write_portable_math(out: Path) -> None:
+    """Copy the vendored libm (musl's sources, licence and README) into ``out/portable_math``."""
+    folder = out / "portable_math"
+    for source in sorted(PORTABLE_MATH_DIR.iterdir()):
+        musl = source.suffix in (".c", ".h") and not source.name.startswith("it2rrr_")
+        if musl or source.name in ("COPYRIGHT", "README.md"):
+            atomic_write_bytes(folder / source.name, source.read_bytes())
+
 
 CHECK_FILE = "closed_loop_check.json"
 REALTIME_FILE = "realtime.json"
@@ -312,7 +338,9 @@ def export(build: Path, *, run_c: bool = True, realtime_periods: int = REALTIME_
     atomic_write_bytes(out / "closed_loop.c", closed_loop_source(kinds).encode())
     atomic_write_bytes(out / "realtime.c", harness_source(kinds).encode())
     atomic_write_bytes(out / "main.c", MAIN_C.encode())
+    _write_portable_math(out)
     makefile = MAKEFILE.replace("@CONTROLLERS@", " ".join(kinds))
+    makefile = makefile.replace("@MATH_CFLAGS@", " ".join(PORTABLE_MATH_FLAGS))
     atomic_write_bytes(out / "Makefile", makefile.replace("@CASES@", " ".join(tables)).encode())
     manifest["closed_loop"] = {
         "source": "closed_loop.c", "harness": "realtime.c", "flags": " ".join(C_FLAGS),
