@@ -84,10 +84,16 @@ def _batch_results(
     dead = alive < 0.5
     feasible = ~dead.any(axis=1) & np.isfinite(tau).all(axis=(1, 2))
     first_dead = np.where(dead.any(axis=1), np.argmax(dead, axis=1), 0)
-    stopped = np.zeros(p.shape[0], dtype=bool) if broken is None else (broken > 0.5).any(axis=1)
-    first_broken = np.argmax(broken > 0.5, axis=1) if broken is not None else first_dead
+    stopped = np.zeros(p.shape[0], dtype=bool)
+    if broken is not None:
+        stopped = (broken > 0.5).any(axis=1)
+        first_broken = np.argmax(broken > 0.5, axis=1)
+    # Metrics only of the members that get them: a stopped or an infeasible rollout has none.
+    wanted = np.flatnonzero(feasible & ~stopped)
+    slot = np.full(p.shape[0], -1)
+    slot[wanted] = np.arange(wanted.size)
 
-    def metrics_of(members: slice) -> dict[str, tuple[np.ndarray, str]]:
+    def metrics_of(members: slice | np.ndarray) -> dict[str, tuple[np.ndarray, str]]:
         # Each member's metrics depend on its own rows only: any split is bit-identical.
         return batch_tracking_metrics(
             sim.t,
@@ -100,18 +106,22 @@ def _batch_results(
             saturated[members] > 0.5,
         )
 
-    # numpy releases the GIL in its loops: the metrics of the chunks run in parallel.
-    bounds = np.linspace(0, p.shape[0], max(1, min(workers, p.shape[0])) + 1).astype(int)
-    chunks = [slice(a, b) for a, b in itertools.pairwise(bounds)]
-    if len(chunks) == 1:
-        parts = [metrics_of(chunks[0])]
-    else:
-        futures = [_shared_executor(len(chunks) - 1).submit(metrics_of, c) for c in chunks[1:]]
-        parts = [metrics_of(chunks[0]), *(f.result() for f in futures)]
-    metrics = {
-        name: (np.concatenate([part[name][0] for part in parts]), unit)
-        for name, (_, unit) in parts[0].items()
-    }
+    # numpy releases the GIL in its loops: the metrics of the chunks run in parallel. When
+    # every member is wanted the chunks are slices, views of the batch, not copies.
+    bounds = np.linspace(0, wanted.size, max(1, min(workers, wanted.size)) + 1).astype(int)
+    every = wanted.size == p.shape[0]
+    chunks = [slice(a, b) if every else wanted[a:b] for a, b in itertools.pairwise(bounds)]
+    metrics: dict[str, tuple[np.ndarray, str]] = {}
+    if wanted.size:
+        if len(chunks) == 1:
+            parts = [metrics_of(chunks[0])]
+        else:
+            futures = [_shared_executor(len(chunks) - 1).submit(metrics_of, c) for c in chunks[1:]]
+            parts = [metrics_of(chunks[0]), *(f.result() for f in futures)]
+        metrics = {
+            name: (np.concatenate([part[name][0] for part in parts]), unit)
+            for name, (_, unit) in parts[0].items()
+        }
     results = []
     for k in range(p.shape[0]):
         reason = None
@@ -136,7 +146,7 @@ def _batch_results(
             result = dataclasses.replace(result, stopped_at=int(first_broken[k]))
         elif feasible[k]:
             result.metrics.update(
-                {name: (float(v[k]), unit) for name, (v, unit) in metrics.items()}
+                {name: (float(v[slot[k]]), unit) for name, (v, unit) in metrics.items()}
             )
         if dead[k].any():
             result = dataclasses.replace(result, failed_at=int(first_dead[k]))
