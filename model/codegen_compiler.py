@@ -27,12 +27,29 @@ def find_compiler() -> tuple[str, str] | None:
     path = shutil.which(os.environ.get("CC", "cc"))
     if path is None:
         return None
+    version = compiler_version(path)
+    return None if version is None else (path, version)
+
+
+@functools.cache
+def compiler_version(path: str) -> str | None:
+    """The first line of a C compiler's ``--version`` output.
+
+    Parameters
+    ----------
+    path : str
+        The compiler.
+
+    Returns
+    -------
+    str or None
+        The line (``"unknown"`` when it prints nothing), None when it does not run.
+    """
     try:
         out = subprocess.run([path, "--version"], capture_output=True, text=True, check=True)
     except (OSError, subprocess.CalledProcessError):
         return None
-    version = out.stdout.splitlines()[0] if out.stdout else "unknown"
-    return path, version
+    return out.stdout.splitlines()[0] if out.stdout else "unknown"
 
 
 @functools.cache
@@ -91,7 +108,8 @@ PORTABLE_MATH_FLAGS = (
 _OWN_SOURCE_PREFIX = "it2rrr_"
 
 
-def _portable_math_sources() -> list[Path]:
+def portable_math_sources() -> list[Path]:
+    """The vendored libm's own C sources (musl's), without the project's entry points."""
     return sorted(
         p for p in PORTABLE_MATH_DIR.glob("*.c") if not p.name.startswith(_OWN_SOURCE_PREFIX)
     )
@@ -110,7 +128,7 @@ def portable_math_digest() -> str:
     """
     digest = hashlib.sha256("\0".join(PORTABLE_MATH_FLAGS).encode() + b"\0")
     files = sorted([*PORTABLE_MATH_DIR.glob("*.c"), *PORTABLE_MATH_DIR.glob("*.h")])
-    if not _portable_math_sources() or not PORTABLE_MATH_HEADER.is_file():
+    if not portable_math_sources() or not PORTABLE_MATH_HEADER.is_file():
         raise FileNotFoundError(f"the vendored libm is missing from {PORTABLE_MATH_DIR}")
     for path in files:
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
@@ -151,7 +169,7 @@ def portable_math_objects(cc_path: str, cc_version: str) -> list[Path]:
         objects = _objects.get(key)
         if objects is not None and all(p.is_file() for p in objects):
             return objects
-        sources = _portable_math_sources()
+        sources = portable_math_sources()
         folder = Path(tempfile.mkdtemp(prefix="it2rrr-portable-math-"))
         atexit.register(shutil.rmtree, folder, True)
         command = [

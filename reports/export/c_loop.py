@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from model.codegen_compiler import PORTABLE_MATH_HEADER, find_compiler, portable_math_objects
+from model.codegen_compiler import PORTABLE_MATH_HEADER, compiler_version, portable_math_objects
 from reports.export.c_sources import LOOP_FUNCTIONS, TABLE_FORMAT
 
 __all__ = [
@@ -58,6 +58,7 @@ __all__ = [
     "loop_inputs",
     "run_closed_loop",
     "compare",
+    "loop_differences",
     "check_loop",
 ]
 
@@ -244,13 +245,7 @@ def compile_program(
 
 
 def _math_objects(cc: str) -> list[Path]:
-    found = find_compiler()
-    if found is not None and found[0] == cc:
-        version = found[1]
-    else:
-        done = subprocess.run([cc, "--version"], capture_output=True, text=True)
-        version = done.stdout.splitlines()[0] if done.stdout else "unknown"
-    return portable_math_objects(cc, version)
+    return portable_math_objects(cc, compiler_version(cc) or "unknown")
 
 
 def loop_inputs(objects: Mapping[str, Path]) -> list[Path]:
@@ -330,6 +325,36 @@ def compare(c_series: Mapping[str, np.ndarray], result) -> dict[str, object]:
         :data:`POSITION_TOLERANCE` and torques within :data:`TORQUE_TOLERANCE` at every
         period, and a feasible Python rollout).
     """
+    position, joints, torque, ok = loop_differences(c_series, result)
+    return {"n_steps": int(result.p.shape[0]), "max_position_error_m": position,
+            "max_joint_error_rad": joints, "max_torque_error_Nm": torque,
+            "python_feasible": bool(result.feasible), "within_tolerance": ok}  # fmt: skip
+
+
+def loop_differences(
+    c_series: Mapping[str, np.ndarray], result
+) -> tuple[float, float, float, bool]:
+    """The largest differences of a C loop's series from the Python rollout, and the verdict.
+
+    Parameters
+    ----------
+    c_series : mapping
+        ``p``, ``theta_a`` and ``tau`` of the C loop, one row per period.
+    result : model.simulation.SimulationResult
+        The Python rollout of the same controller, gains and case.
+
+    Returns
+    -------
+    tuple
+        The largest position, actuated-coordinate and effort differences, and whether the
+        Python rollout is feasible with positions within :data:`POSITION_TOLERANCE` and
+        efforts within :data:`TORQUE_TOLERANCE` at every period.
+
+    Raises
+    ------
+    ValueError
+        When the two loops ran different numbers of periods.
+    """
     if c_series["p"].shape != result.p.shape:
         raise ValueError(
             f"the C loop ran {c_series['p'].shape[0]} periods, the Python loop {result.p.shape[0]}"
@@ -338,9 +363,7 @@ def compare(c_series: Mapping[str, np.ndarray], result) -> dict[str, object]:
     joints = float(np.max(np.abs(c_series["theta_a"] - result.theta_a)))
     torque = float(np.max(np.abs(c_series["tau"] - result.tau)))
     ok = bool(result.feasible and position <= POSITION_TOLERANCE and torque <= TORQUE_TOLERANCE)
-    return {"n_steps": int(result.p.shape[0]), "max_position_error_m": position,
-            "max_joint_error_rad": joints, "max_torque_error_Nm": torque,
-            "python_feasible": bool(result.feasible), "within_tolerance": ok}  # fmt: skip
+    return position, joints, torque, ok
 
 
 def check_loop(

@@ -33,6 +33,7 @@ from reports.export.c_loop import (
     TORQUE_TOLERANCE,
     compile_objects,
     compile_program,
+    loop_differences,
     unsupported_loop,
 )
 from reports.export.c_sources import PROGRAMS_DIR
@@ -248,7 +249,8 @@ def _run(program: Path, kind: str, table: Path, n_act: int, n_ee: int) -> dict[s
     if not rows or any(len(row) != width for row in rows):
         raise RuntimeError(f"{program} printed no time series of {width} columns")
     data = np.array(rows, dtype=float)
-    return {"p": data[:, 1 : 1 + n_ee], "tau": data[:, 1 + n_ee + n_act : 1 + n_ee + 2 * n_act]}
+    return {"p": data[:, 1 : 1 + n_ee], "theta_a": data[:, 1 + n_ee : 1 + n_ee + n_act],
+            "tau": data[:, 1 + n_ee + n_act : 1 + n_ee + 2 * n_act]}  # fmt: skip
 
 
 def check_described_loop(
@@ -293,13 +295,11 @@ def check_described_loop(
                 result = simulator.simulate(np.asarray(gains[kind], dtype=float))
                 n_act, n_ee = result.tau.shape[1], result.p.shape[1]
                 series = _run(program, kind, tables[case], n_act, n_ee)
-                position = float(np.max(np.abs(series["p"] - result.p)))
-                torque = float(np.max(np.abs(series["tau"] - result.tau)))
+                position, _, torque, ok = loop_differences(series, result)
                 runs[kind][case] = {
                     "n_steps": int(result.p.shape[0]), "max_position_error": position,
                     "max_torque_error": torque, "python_feasible": bool(result.feasible),
-                    "within_tolerance": bool(result.feasible and position <= POSITION_TOLERANCE
-                                             and torque <= TORQUE_TOLERANCE),
+                    "within_tolerance": ok,
                 }  # fmt: skip
     return {
         "compiled": True,

@@ -64,7 +64,7 @@ from typing import Any
 from fuzzy.export import export_function, operation_count, standalone_c
 from model import Robot3RRR
 from model.codegen import find_compiler
-from model.codegen_compiler import PORTABLE_MATH_DIR, PORTABLE_MATH_FLAGS
+from model.codegen_compiler import PORTABLE_MATH_DIR, PORTABLE_MATH_FLAGS, portable_math_sources
 from model.description import list_robots
 from reports.config.scenarios import load_config
 from reports.control.registry import CONTROLLERS, joint_output_gains
@@ -191,10 +191,10 @@ clean:
 def _write_portable_math(out: Path) -> None:
     """Copy the vendored libm (musl's sources, licence and README) into ``out/portable_math``."""
     folder = out / "portable_math"
-    for source in sorted(PORTABLE_MATH_DIR.iterdir()):
-        musl = source.suffix in (".c", ".h") and not source.name.startswith("it2rrr_")
-        if musl or source.name in ("COPYRIGHT", "README.md"):
-            atomic_write_bytes(folder / source.name, source.read_bytes())
+    notes = [PORTABLE_MATH_DIR / name for name in ("COPYRIGHT", "README.md")]
+    headers = sorted(PORTABLE_MATH_DIR.glob("*.h"))
+    for source in [*portable_math_sources(), *headers, *notes]:
+        atomic_write_bytes(folder / source.name, source.read_bytes())
 
 
 CHECK_FILE = "closed_loop_check.json"
